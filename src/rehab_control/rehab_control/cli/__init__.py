@@ -1,0 +1,1 @@
+"""Command-line tools of rehab_control (ROS-free)."""

@@ -1,0 +1,19 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypelayout="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>rehab_description</name>
+  <version>0.1.0</version>
+  <description>LOPES robot description (one URDF for Pinocchio and MuJoCo) and its Pinocchio model wrapper (thesis App. A, App. B).</description>
+  <maintainer email="rehab-stack@example.org">Rehab stack maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>pinocchio</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

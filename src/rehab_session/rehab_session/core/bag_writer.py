@@ -1,0 +1,317 @@
+"""rosbag2-compatible bag folder writer (MCAP storage, ``ros2`` profile) with split and ENOSPC handling.
+
+Writes ``bag_0.mcap``, ``bag_1.mcap``, ... plus ``metadata.yaml`` (v9) into one folder.
+Each file: zstd chunks, message indexes, summary and statistics (mcap.writer.Writer),
+schemas in ``ros2msg`` encoding, channels in ``cdr`` with rosbag2's channel metadata
+(``offered_qos_profiles`` YAML string, ``topic_type_hash``) and session ``Metadata`` records.
+Payloads are stored byte-for-byte as received. The seeds say nothing about logging; choices:
+- ``checkpoint()`` (called by the node, ~1 s) closes the open chunk, fsyncs and rewrites
+  metadata.yaml, so a SIGKILL loses at most the data since the last checkpoint
+  (the recovery tool restores every complete chunk).
+- Split by size is checked at chunk boundaries (files exceed the limit by < one chunk);
+  split by duration uses message log times. The last message of each transient-local
+  topic is repeated, with its original timestamps, at the start of every new file
+  (counted again in metadata.yaml).
+- Any OSError while writing (ENOSPC, EIO) stops the bag: the file is cut back to the
+  last complete record and sealed with DataEnd + a summary-less Footer (valid MCAP),
+  ``error`` is set, later messages are counted in ``dropped``.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, BinaryIO, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+
+from mcap.records import DataEnd, Footer
+from mcap.data_stream import RecordBuilder
+from mcap.writer import MCAP0_MAGIC, CompressionType, Writer
+
+from .bag_metadata import FileStats, TopicStats, build_metadata, dump_qos, write_metadata
+
+_COMPRESSION = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4, 'none': CompressionType.NONE}
+LIBRARY = 'rehab_session-bag_writer'
+
+
+@dataclass(frozen=True)
+class BagWriterConfig:
+    """Writer settings; 0 disables a split rule."""
+
+    split_max_bytes: int = 0           # bytes per file before a split, 0 = never
+    split_max_duration_s: float = 0.0  # s of log time per file, 0 = never
+    chunk_size_bytes: int = 1 << 20    # uncompressed bytes per MCAP chunk
+    compression: str = 'zstd'          # 'zstd' | 'lz4' | 'none'
+    ros_distro: str = 'jazzy'          # written into metadata.yaml
+
+    def __post_init__(self) -> None:
+        if self.split_max_bytes < 0:
+            raise ValueError(f'split_max_bytes must be >= 0, got {self.split_max_bytes}')
+        if not self.split_max_duration_s >= 0.0:
+            raise ValueError(f'split_max_duration_s must be >= 0, got {self.split_max_duration_s}')
+        if self.chunk_size_bytes <= 0:
+            raise ValueError(f'chunk_size_bytes must be > 0, got {self.chunk_size_bytes}')
+        if self.compression not in _COMPRESSION:
+            raise ValueError(f'compression must be one of {sorted(_COMPRESSION)}, got {self.compression!r}')
+        if not self.ros_distro:
+            raise ValueError(f'ros_distro must be non-empty, got {self.ros_distro!r}')
+
+
+@dataclass(frozen=True)
+class TopicSpec:
+    """One recorded topic: type ``pkg/msg/Type``, ros2msg ``definition``, rosbag2 v9 QoS dicts."""
+
+    name: str
+    type: str
+    definition: str
+    qos_profiles: Tuple[Mapping[str, Any], ...] = ()
+    transient_local: bool = False
+    type_hash: str = ''
+
+    def __post_init__(self) -> None:
+        if not self.name.startswith('/'):
+            raise ValueError(f'name must start with "/", got {self.name!r}')
+        if self.type.count('/') != 2:
+            raise ValueError(f'type must be pkg/msg/Type, got {self.type!r}')
+
+
+class _TrackedFile:
+    """Unbuffered file that counts bytes and, on a failed write, cuts back to the last whole record."""
+
+    def __init__(self, raw: BinaryIO) -> None:
+        self.raw = raw
+        self.pos = 0
+
+    def write(self, data: bytes) -> int:
+        start, view = self.pos, memoryview(data)
+        try:
+            while view:
+                n = self.raw.write(view)
+                view = view[n or 0:]
+                self.pos += n or 0
+        except OSError:
+            self.pos = start
+            try:
+                self.raw.truncate(start)
+                self.raw.seek(start)
+            except OSError:
+                pass
+            raise
+        return len(data)
+
+    def tell(self) -> int:
+        return self.pos
+
+    def flush(self) -> None:
+        self.raw.flush()
+
+
+def _default_opener(path: Path) -> BinaryIO:
+    return open(path, 'xb', buffering=0)
+
+
+class BagWriter:
+    """Write serialized messages into a rosbag2 MCAP bag folder."""
+
+    def __init__(self, bag_dir: Path, config: BagWriterConfig,
+                 session_records: Optional[Mapping[str, Mapping[str, str]]] = None,
+                 custom_data: Optional[Mapping[str, str]] = None,
+                 opener: Callable[[Path], BinaryIO] = _default_opener) -> None:
+        """Create the folder (must not exist or be empty) and open ``bag_0.mcap``.
+
+        Args:
+            bag_dir: output folder.
+            config: writer settings.
+            session_records: MCAP metadata records (name → str map) written into every file.
+            custom_data: str map for metadata.yaml ``custom_data``.
+            opener: opens a new file for binary writing (tests inject failures here).
+        """
+        self.bag_dir = Path(bag_dir)
+        if self.bag_dir.exists() and any(self.bag_dir.iterdir()):
+            raise FileExistsError(f'bag folder {self.bag_dir} exists and is not empty')
+        self.bag_dir.mkdir(parents=True, exist_ok=True)
+        self.config = config
+        self._records = {k: dict(v) for k, v in (session_records or {}).items()}
+        self._custom = dict(custom_data or {})
+        self._opener = opener
+        self.topics: List[TopicSpec] = []
+        self.topic_stats: List[TopicStats] = []
+        self.files: List[FileStats] = []
+        self._latched: Dict[int, Tuple[int, int, bytes]] = {}
+        self._channels: Dict[int, int] = {}
+        self._schemas: Dict[str, int] = {}
+        self._closed_bytes = 0
+        self.error: Optional[str] = None
+        self.dropped = 0
+        self.closed = False
+        self._writer: Optional[Writer] = None
+        self._file: Optional[_TrackedFile] = None
+        self._guard(self._open_file)
+
+    @property
+    def message_count(self) -> int:
+        """Messages written so far (all files)."""
+        return sum(f.message_count for f in self.files)
+
+    @property
+    def bytes_written(self) -> int:
+        """Bytes on disk so far (all files)."""
+        return self._closed_bytes + (self._file.pos if self._file else 0)
+
+    def add_topic(self, spec: TopicSpec) -> int:
+        """Register a topic; returns its id for :meth:`write`."""
+        self.topics.append(spec)
+        self.topic_stats.append(TopicStats(spec.name, spec.type, [dict(q) for q in spec.qos_profiles],
+                                           0, spec.type_hash))
+        tid = len(self.topics) - 1
+        if self._writer is not None:
+            self._guard(self._register, tid)
+        return tid
+
+    def write(self, topic_id: int, data: bytes, log_time_ns: int,
+              publish_time_ns: Optional[int] = None) -> bool:
+        """Append one serialized message; returns False (and counts a drop) once the bag failed.
+
+        Args:
+            topic_id: id from :meth:`add_topic`.
+            data: CDR bytes exactly as received.
+            log_time_ns: receive time on the recording clock, ns.
+            publish_time_ns: publish time, ns (default ``log_time_ns``).
+        """
+        if self._writer is None:
+            self.dropped += 1
+            return False
+        pub = log_time_ns if publish_time_ns is None else publish_time_ns
+        return self._guard(self._write, topic_id, data, log_time_ns, pub)
+
+    def write_batch(self, items: Sequence[Tuple[int, int, bytes]]) -> int:
+        """Write ``(topic_id, log_time_ns, data)`` items; returns how many were written."""
+        n = 0
+        for tid, t_ns, data in items:
+            n += self.write(tid, data, t_ns)
+        return n
+
+    def split(self) -> None:
+        """Close the current file and continue in the next ``bag_<n>.mcap``."""
+        if self._writer is not None:
+            self._guard(self._split)
+
+    def checkpoint(self) -> None:
+        """Close the open chunk, fsync, and rewrite metadata.yaml (crash safety)."""
+        if self._writer is not None and self._guard(self._writer.flush):
+            try:
+                os.fsync(self._file.raw.fileno())  # type: ignore[union-attr]
+            except (OSError, AttributeError, ValueError):
+                pass
+        self._write_metadata()
+
+    def close(self) -> None:
+        """Finish the current file (summary, footer) and write metadata.yaml; idempotent."""
+        if self.closed:
+            return
+        if self._writer is not None:
+            self._guard(self._finish_file)
+        self.closed = True
+        self._write_metadata()
+
+    # -- internals ---------------------------------------------------------------------
+    def _guard(self, fn: Callable[..., Any], *args: Any) -> bool:
+        if self.error is not None:
+            return False
+        try:
+            fn(*args)
+            return True
+        except OSError as exc:
+            self._fail(exc)
+            return False
+
+    def _fail(self, exc: OSError) -> None:
+        self.error = f'{os.strerror(exc.errno) if exc.errno else exc} while writing {self.files[-1].path}' \
+            if self.files else str(exc)
+        self.dropped += 1
+        f, self._writer, self._file = self._file, None, None
+        if f is not None:
+            try:
+                rb = RecordBuilder()
+                DataEnd(0).write(rb)
+                Footer(summary_start=0, summary_offset_start=0, summary_crc=0).write(rb)
+                f.write(rb.end() + MCAP0_MAGIC)
+            except OSError:
+                pass
+            self._closed_bytes += f.pos
+            try:
+                f.raw.close()
+            except OSError:
+                pass
+        self._write_metadata()
+
+    def _open_file(self) -> None:
+        name = f'bag_{len(self.files)}.mcap'
+        self.files.append(FileStats(name))
+        self._file = _TrackedFile(self._opener(self.bag_dir / name))
+        cfg = self.config
+        self._writer = Writer(self._file, chunk_size=cfg.chunk_size_bytes,  # type: ignore[arg-type]
+                              compression=_COMPRESSION[cfg.compression])
+        self._writer.start(profile='ros2', library=LIBRARY)
+        self._channels.clear()
+        self._schemas.clear()
+        for name_, data in self._records.items():
+            self._writer.add_metadata(name_, data)
+        for tid in range(len(self.topics)):
+            self._register(tid)
+        self._file_t0_ns: Optional[int] = None  # first fresh (not repeated) log time, ns
+        self._repeating = True
+        for tid, (t_ns, pub, data) in sorted(self._latched.items(), key=lambda kv: kv[1][0]):
+            self._write(tid, data, t_ns, pub)
+        self._repeating = False
+
+    def _register(self, tid: int) -> None:
+        spec = self.topics[tid]
+        assert self._writer is not None
+        if spec.type not in self._schemas:
+            self._schemas[spec.type] = self._writer.register_schema(
+                spec.type, 'ros2msg', spec.definition.encode())
+        meta = {'offered_qos_profiles': dump_qos(spec.qos_profiles)}
+        if spec.type_hash:
+            meta['topic_type_hash'] = spec.type_hash
+        self._channels[tid] = self._writer.register_channel(
+            spec.name, 'cdr', self._schemas[spec.type], meta)
+
+    def _write(self, tid: int, data: bytes, t_ns: int, pub: int) -> None:
+        cfg, cur, t0 = self.config, self.files[-1], self._file_t0_ns
+        if not self._repeating and t0 is not None and (
+                (cfg.split_max_bytes and self._file is not None and self._file.pos >= cfg.split_max_bytes)
+                or (cfg.split_max_duration_s and t_ns - t0 >= cfg.split_max_duration_s * 1e9)):
+            self._split()
+            cur = self.files[-1]
+        if not self._repeating and self._file_t0_ns is None:
+            self._file_t0_ns = t_ns
+        assert self._writer is not None
+        self._writer.add_message(self._channels[tid], t_ns, data, pub)
+        if self.topics[tid].transient_local:
+            self._latched[tid] = (t_ns, pub, data)
+        if cur.message_count == 0:
+            cur.start_ns = cur.end_ns = t_ns
+        cur.start_ns, cur.end_ns = min(cur.start_ns, t_ns), max(cur.end_ns, t_ns)
+        cur.message_count += 1
+        self.topic_stats[tid].message_count += 1
+
+    def _finish_file(self) -> None:
+        assert self._writer is not None and self._file is not None
+        self._writer.finish()
+        self._closed_bytes += self._file.pos
+        self._file.raw.close()
+        self._writer, self._file = None, None
+
+    def _split(self) -> None:
+        self._finish_file()
+        self._write_metadata()
+        self._open_file()
+
+    def _write_metadata(self) -> None:
+        doc = build_metadata(self.files, self.topic_stats, self._custom, self.config.ros_distro)
+        try:
+            write_metadata(self.bag_dir, doc)
+        except OSError as exc:
+            if self.error is None:
+                self.error = f'metadata.yaml: {exc}'

@@ -1,0 +1,213 @@
+"""session_recorder: record topics into a rosbag2-compatible MCAP bag folder (raw CDR, no decode)."""
+
+from __future__ import annotations
+
+import datetime
+import json
+from pathlib import Path
+from typing import Any, Dict, List, Optional, Set
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                ParameterType, SetParametersResult)
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_srvs.srv import Trigger
+
+from rehab_session.core.bag_writer import BagWriterConfig, TopicSpec
+from rehab_session.core.msgdefs import MsgDefError, build_definition
+from rehab_session.core.recorder import RecorderCore, TopicFilter, choose_qos
+from rehab_session.ros_util import get_message_class, qos_to_dict
+
+_S, _I, _F, _B, _SA = (ParameterType.PARAMETER_STRING, ParameterType.PARAMETER_INTEGER,
+                       ParameterType.PARAMETER_DOUBLE, ParameterType.PARAMETER_BOOL,
+                       ParameterType.PARAMETER_STRING_ARRAY)
+# name: (type, default, description, range, read_only)
+PARAMS: Dict[str, tuple] = {
+    'output_dir': (_S, '', 'bag folder of the next session (must not exist or be empty); '
+                   'changeable only while stopped', None, False),
+    'autostart': (_B, True, 'start recording at launch', None, True),
+    'scenario_name': (_S, '', 'scenario name stored in the session metadata', None, False),
+    'session_metadata': (_S, '{}', 'JSON object: scalars -> record "rehab_session", '
+                         'objects -> one MCAP metadata record each', None, False),
+    'topics': (_SA, [''], 'topics to record; empty = all', None, True),
+    'topic_regex': (_S, '', 'record only topics matching this regex', None, True),
+    'exclude_regex': (_S, '', 'never record topics matching this regex', None, True),
+    'split_max_bytes': (_I, 0, 'split file after this size, bytes (0 = never)', (0, 2**62), False),
+    'split_max_duration_s': (_F, 0.0, 'split file after this log-time span, s (0 = never)',
+                             (0.0, 1e7), False),
+    'chunk_size_bytes': (_I, 1 << 20, 'MCAP chunk size, bytes', (1024, 1 << 30), True),
+    'discovery_period_s': (_F, 0.2, 'graph poll period, s (wall clock)', (0.01, 10.0), True),
+    'queue_depth': (_I, 1000, 'subscription keep-last depth, messages', (1, 100000), True),
+}
+
+
+class SessionRecorder(Node):
+    """Subscribe raw to selected topics and write them through :class:`RecorderCore`."""
+
+    def __init__(self) -> None:
+        super().__init__('session_recorder')
+        for name, (ptype, default, desc, rng, ro) in PARAMS.items():
+            d = ParameterDescriptor(type=ptype, description=desc, read_only=ro)
+            if rng is not None and ptype == _I:
+                d.integer_range = [IntegerRange(from_value=rng[0], to_value=rng[1], step=1)]
+            elif rng is not None:
+                d.floating_point_range = [FloatingPointRange(from_value=rng[0], to_value=rng[1])]
+            self.declare_parameter(name, default, d)
+        p = {n: self.get_parameter(n).value for n in PARAMS}
+        self.filter = TopicFilter(tuple(t for t in p['topics'] if t), p['topic_regex'], p['exclude_regex'])
+        self.core = RecorderCore()
+        self._subs: Dict[str, Any] = {}
+        self._skipped: Set[str] = set()
+        self.add_on_set_parameters_callback(self._validate)
+        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(p['discovery_period_s'], self._discover, clock=wall)
+        self.create_timer(0.05, self.core.drain, clock=wall)
+        self.create_timer(1.0, self._tick, clock=wall)
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        for srv, cb in (('~/start', self._srv_start), ('~/stop', self._srv_stop), ('~/split', self._srv_split)):
+            self.create_service(Trigger, srv, cb)
+        if p['autostart']:
+            ok, msg = self.start()
+            (self.get_logger().info if ok else self.get_logger().error)(msg)
+
+    def _validate(self, params: List[Any]) -> SetParametersResult:
+        for prm in params:
+            if prm.name == 'output_dir' and self.core.recording:
+                return SetParametersResult(successful=False, reason='output_dir: cannot change while recording')
+            if prm.name == 'session_metadata':
+                try:
+                    if not isinstance(json.loads(prm.value), dict):
+                        raise ValueError('not an object')
+                except ValueError as exc:
+                    return SetParametersResult(successful=False, reason=f'session_metadata: invalid JSON ({exc})')
+        return SetParametersResult(successful=True)
+
+    def _session_records(self) -> tuple:
+        meta = json.loads(self.get_parameter('session_metadata').value or '{}')
+        head = {'scenario_name': self.get_parameter('scenario_name').value,
+                'start_wall_time': datetime.datetime.now(datetime.timezone.utc).isoformat(),
+                'start_ros_time_ns': str(self.get_clock().now().nanoseconds)}
+        records: Dict[str, Dict[str, str]] = {}
+        for k, v in meta.items():
+            if isinstance(v, dict):
+                records[k] = {str(a): b if isinstance(b, str) else json.dumps(b) for a, b in v.items()}
+            else:
+                head[k] = v if isinstance(v, str) else json.dumps(v)
+        return {'rehab_session': head, **records}, head
+
+    def start(self) -> tuple:
+        """Open a bag in ``output_dir``; returns (success, message)."""
+        out = self.get_parameter('output_dir').value
+        if self.core.recording:
+            return False, 'already recording'
+        if not out:
+            return False, 'output_dir parameter is empty'
+        cfg = BagWriterConfig(split_max_bytes=self.get_parameter('split_max_bytes').value,
+                              split_max_duration_s=self.get_parameter('split_max_duration_s').value,
+                              chunk_size_bytes=self.get_parameter('chunk_size_bytes').value)
+        records, head = self._session_records()
+        try:
+            self.core.start(Path(out), cfg, records, head)
+        except (OSError, ValueError) as exc:
+            return False, f'cannot start: {exc}'
+        self._discover()
+        return True, f'recording to {out}'
+
+    def stop(self) -> tuple:
+        """Close the bag; returns (success, message)."""
+        w = self.core.stop()
+        if w is None:
+            return False, 'not recording'
+        return True, f'{w.message_count} messages in {len(w.files)} file(s) at {w.bag_dir}' + \
+            (f'; error: {w.error}' if w.error else '')
+
+    def _srv_start(self, req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
+        res.success, res.message = self.start()
+        return res
+
+    def _srv_stop(self, req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
+        res.success, res.message = self.stop()
+        return res
+
+    def _srv_split(self, req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
+        if self.core.writer is None:
+            res.success, res.message = False, 'not recording'
+            return res
+        self.core.drain()
+        self.core.writer.split()
+        res.success, res.message = True, f'now writing {self.core.writer.files[-1].path}'
+        return res
+
+    def _discover(self) -> None:
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._subs or topic in self._skipped or not self.filter.accepts(topic):
+                continue
+            pubs = self.get_publishers_info_by_topic(topic)
+            if not pubs:
+                continue
+            try:
+                spec, reliable = self._make_spec(topic, types[0], pubs)
+                msg_cls = get_message_class(types[0])
+            except (MsgDefError, ValueError, ImportError) as exc:
+                self._skipped.add(topic)
+                self.get_logger().warning(f'not recording {topic}: {exc}')
+                continue
+            tid = self.core.add_topic(spec)
+            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.get_parameter('queue_depth').value,
+                             reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL if spec.transient_local
+                             else DurabilityPolicy.VOLATILE)
+            push, clock = self.core.push, self.get_clock()
+            self._subs[topic] = self.create_subscription(
+                msg_cls, topic, lambda data, tid=tid: push(tid, clock.now().nanoseconds, data), qos, raw=True)
+
+    def _make_spec(self, topic: str, type_name: str, pubs: List[Any]) -> tuple:
+        flags = [(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE,
+                  p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL) for p in pubs]
+        reliable, latched = choose_qos(flags)
+        type_hash = str(getattr(pubs[0], 'topic_type_hash', '') or '')
+        return TopicSpec(topic, type_name, build_definition(type_name),
+                         tuple(qos_to_dict(p.qos_profile) for p in pubs), latched, type_hash), reliable
+
+    def _tick(self) -> None:
+        self.core.drain()
+        w = self.core.writer
+        if w is not None:
+            w.checkpoint()
+        st = self.core.stats()
+        status = DiagnosticStatus(name='session_recorder: bag', hardware_id='rehab_session')
+        status.level = DiagnosticStatus.ERROR if (w and w.error) else DiagnosticStatus.OK
+        status.message = (w.error or 'recording') if w else 'stopped'
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in st.items()]
+        for tid, spec in enumerate(self.core.specs):
+            written = w.topic_stats[tid].message_count if w else 0
+            status.values.append(KeyValue(key=f'count {spec.name}', value=str(written)))
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.diag_pub.publish(msg)
+
+
+def main(args: Optional[List[str]] = None) -> None:
+    """Run the recorder; SIGINT/SIGTERM close the bag cleanly."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = SessionRecorder()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            ok, msg = node.stop()
+            if ok:
+                print(f'session_recorder: {msg}', flush=True)
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

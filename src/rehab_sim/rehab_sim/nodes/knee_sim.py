@@ -1,0 +1,193 @@
+"""knee_sim: the knee orthosis and its wearer (report ch. 3-4) in MuJoCo, as a driver would be.
+
+Publishes /clock, /joint_states, /knee/interaction_force and sim/ ground truth each control
+tick; applies rehab_msgs/ActuatorCommand from /knee/command. Lockstep or real time: see
+rehab_sim.core.step_gate. The physics lives in rehab_sim.core.knee_simulator.
+"""
+from __future__ import annotations
+
+import time
+from typing import Any, Dict, Optional
+
+from geometry_msgs.msg import WrenchStamped
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from rehab_common.core.boundary import stamp_to_ns
+from rehab_common.ros.diagnostics import DiagnosticsReporter
+from rehab_common.ros.main import spin
+from rehab_common.ros.params import ParameterTable, ParamSpec
+from rehab_common.ros.qos import CLOCK_QOS, STREAM_QOS
+from rehab_msgs.msg import ActuatorCommand, KneeGroundTruth
+from rehab_sim.core.knee_movement import MovementConfig
+from rehab_sim.core.knee_sim_config import KneeSimConfig
+from rehab_sim.core.knee_simulator import KneeSimulator
+from rehab_sim.core.knee_command import command_torque
+from rehab_sim.core.step_gate import StepGate, StepGateConfig
+
+PARAMETERS = (
+    ParamSpec('joint_name', 'knee', 'joint name in JointState and ActuatorCommand', read_only=True),
+    ParamSpec('lockstep', True, 'advance only when the command of the current tick arrived', read_only=True),
+    ParamSpec('start_on_request', False, 'wait for ~/start before the first tick', read_only=True),
+    ParamSpec('end_time_s', 0.0, 'stop stepping at this simulated time, 0 = never [s]', 0.0, 1e6, read_only=True),
+    ParamSpec('control_period_steps', 1, 'physics steps of 1 ms per control tick [-]', 1, 100, read_only=True),
+    ParamSpec('command_timeout_s', 0.5, 'lockstep: wall wait before a deadline miss; real time: '
+              'command age that triggers the safe state (zero torque) [s]', 1e-3, 60.0),
+    ParamSpec('seed', 1, 'seed of the force-sensor noise [-]', 0, 2**31 - 1, read_only=True),
+    ParamSpec('force_noise_std_n', 0.1, 'interaction-force sensor noise, standard deviation [N]', 0.0, 10.0,
+              read_only=True),
+    ParamSpec('human.movement', 'sine', 'wearer movement', choices=('sine', 'step', 'multi'), read_only=True),
+    ParamSpec('human.frequency_hz', 0.6, 'movement frequency (before the step) [Hz]', 0.05, 3.0, read_only=True),
+    ParamSpec('human.amplitude_rad', 0.44, 'movement amplitude [rad]', 0.0, 1.6, read_only=True),
+    ParamSpec('human.offset_rad', 0.0, 'movement offset [rad]', -1.0, 1.0, read_only=True),
+    ParamSpec('human.step_time_s', 30.0, "movement 'step': time of the frequency step [s]", 0.0, 1e6,
+              read_only=True),
+    ParamSpec('human.frequency_after_step_hz', 0.3, "movement 'step': frequency after the step [Hz]",
+              0.05, 3.0, read_only=True),
+    ParamSpec('human.harmonics', [0.3, 0.5, 0.0, 0.1, 1.0, 0.0],
+              "movement 'multi': flat (amplitude rad, frequency Hz, phase rad) triples", read_only=True),
+)
+
+
+def build_simulator(v: Dict[str, Any]) -> KneeSimulator:
+    """Parameters → simulator (raises ValueError naming the bad field)."""
+    flat = list(v['human.harmonics'])
+    if len(flat) % 3:
+        raise ValueError(f'human.harmonics must hold triples, got {len(flat)} values')
+    movement = MovementConfig(
+        kind=v['human.movement'], amplitude_rad=v['human.amplitude_rad'],
+        frequency_hz=v['human.frequency_hz'], offset_rad=v['human.offset_rad'],
+        step_time_s=v['human.step_time_s'], frequency_after_step_hz=v['human.frequency_after_step_hz'],
+        harmonics=tuple(tuple(flat[i:i + 3]) for i in range(0, len(flat), 3)))
+    config = KneeSimConfig(force_noise_std_n=v['force_noise_std_n'])
+    return KneeSimulator(config, movement, seed=v['seed'])
+
+
+class KneeSimNode(Node):
+    """Thin adapter: parameters → KneeSimulator, commands → torque, state → messages."""
+
+    def __init__(self) -> None:
+        super().__init__('knee_sim')
+        self.params = ParameterTable(self, PARAMETERS, validate=self._check)
+        p = self.params
+        self.sim = build_simulator(p.values)
+        self.joint = p['joint_name']
+        self.gate = StepGate(StepGateConfig(lockstep=p['lockstep'], timeout_s=p['command_timeout_s']))
+        self.diag = DiagnosticsReporter(self)
+        self.torque_nm = 0.0
+        self.command_ns: Optional[int] = None
+        self.running = False
+        self.finished = False
+        self.wall_start = 0.0
+        self.pub_clock = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
+        self.pub_joint = self.create_publisher(JointState, '/joint_states', STREAM_QOS)
+        self.pub_force = self.create_publisher(WrenchStamped, '/knee/interaction_force', STREAM_QOS)
+        self.pub_truth = self.create_publisher(KneeGroundTruth, '/sim/knee/ground_truth', STREAM_QOS)
+        self.create_subscription(ActuatorCommand, '/knee/command', self._on_command, STREAM_QOS)
+        self.create_service(Trigger, '~/start', self._on_start)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        period = self.sim.config.timestep_s * p['control_period_steps']
+        self.timer = self.create_timer(0.01 if p['lockstep'] else period, self._on_timer, clock=steady)
+        self._publish_clock()
+        if not p['start_on_request']:
+            self._start()
+
+    def _check(self, v: Dict[str, Any]) -> Optional[str]:
+        return None if v['command_timeout_s'] > 0 else 'command_timeout_s: must be > 0'
+
+    def _on_start(self, _request, response):
+        response.success, response.message = (not self.running), ('started' if not self.running else 'already running')
+        self._start()
+        return response
+
+    def _start(self) -> None:
+        if not self.running:
+            self.running, self.wall_start = True, time.monotonic()
+            self._publish_state()
+
+    def _on_command(self, msg: ActuatorCommand) -> None:
+        torque, reason = command_torque(msg.name, msg.mode, msg.value, self.joint, self.sim.config.torque_limit_nm)
+        if reason:
+            self.diag.drop('command', reason)
+            return
+        if torque.clamped:
+            self.diag.count('clamped_commands')
+        stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        self.torque_nm, self.command_ns = torque.value_nm, stamp
+        if self.params['lockstep'] and self.gate.on_command(stamp):
+            self._advance()
+
+    def _on_timer(self) -> None:
+        if not self.running or self.finished:
+            return
+        if self.params['lockstep']:
+            action = self.gate.poll(time.monotonic())
+            if action == 'resend':
+                self._publish_state()
+            elif action == 'miss':
+                self.diag.count('deadline_misses')
+                self._advance()
+            return
+        now_ns = int(round(self.sim.state.time_s * 1e9))
+        stale = self.gate.command_stale(self.command_ns, now_ns)
+        self.diag.set_safe_state('command stream stale: zero torque' if stale else '')
+        self._advance(safe=stale)
+
+    def _advance(self, safe: bool = False) -> None:
+        self.sim.step(0.0 if safe else self.torque_nm, self.params['control_period_steps'])
+        end = self.params['end_time_s']
+        if end > 0 and self.sim.state.time_s >= end - 1e-9:
+            self.finished = True
+            self._publish_state(expect=False)
+            self._report()
+            self.diag.publish()
+            return
+        self._publish_state()
+
+    def _report(self) -> None:
+        wall = time.monotonic() - self.wall_start
+        self.diag.values['real_time_factor'] = f'{self.sim.state.time_s / wall:.4f}' if wall > 0 else 'nan'
+        self.diag.values['sim_time_s'] = f'{self.sim.state.time_s:.3f}'
+        self.diag.counters.setdefault('deadline_misses', 0)
+        self.diag.values['late_commands'] = str(self.gate.late_commands)
+
+    def _publish_clock(self) -> None:
+        self.pub_clock.publish(ClockMsg(clock=self._stamp()))
+
+    def _stamp(self):
+        return Time(nanoseconds=int(round(self.sim.state.time_s * 1e9))).to_msg()
+
+    def _publish_state(self, expect: bool = True) -> None:
+        s, stamp = self.sim.state, self._stamp()
+        self._publish_clock()
+        js = JointState(name=[self.joint], position=[s.angle_rad], velocity=[s.velocity_rad_s],
+                        effort=[s.motor_torque_applied_nm])
+        js.header.stamp = stamp
+        wrench = WrenchStamped()
+        wrench.header.stamp, wrench.header.frame_id = stamp, f'{self.joint}_cuff'
+        wrench.wrench.force.x = s.interaction_force_n
+        truth = KneeGroundTruth(
+            human_torque_nm=s.human_torque_nm, desired_angle_rad=s.desired_angle_rad,
+            movement_frequency_rad_s=s.movement_frequency_rad_s, movement_phase_rad=s.movement_phase_rad,
+            shank_angle_rad=s.shank_angle_rad, interaction_force_true_n=s.interaction_force_true_n,
+            motor_torque_applied_nm=s.motor_torque_applied_nm)
+        truth.header.stamp = stamp
+        self.pub_truth.publish(truth)
+        self.pub_force.publish(wrench)
+        self.pub_joint.publish(js)
+        if expect and self.params['lockstep']:
+            self.gate.expect(stamp_to_ns(stamp.sec, stamp.nanosec), time.monotonic())
+        if int(s.time_s * 1000) % 1000 == 0:
+            self._report()
+
+
+def main(args=None) -> int:
+    return spin(KneeSimNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

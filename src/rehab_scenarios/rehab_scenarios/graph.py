@@ -6,22 +6,29 @@ from typing import Iterable, Set
 
 import rclpy
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
+from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import Trigger
 
-from rehab_common.ros.qos import CLOCK_QOS
+from rehab_common.ros.qos import DIAGNOSTICS_QOS
 
 
 class GraphWatcher(Node):
     """Observer of a running scenario (never records, never publishes)."""
 
-    def __init__(self) -> None:
+    def __init__(self, simulator: str) -> None:
         super().__init__('scenario_runner')
+        self.simulator_status = '/' + simulator
         self.sim_time_s = 0.0
-        self.create_subscription(Clock, '/clock', self._on_clock, CLOCK_QOS)
+        self.sim_finished = False
+        # The simulator's 1 Hz status says how far it got: no 1 kHz /clock subscriber needed here.
+        self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, DIAGNOSTICS_QOS)
 
-    def _on_clock(self, msg: Clock) -> None:
-        self.sim_time_s = msg.clock.sec + msg.clock.nanosec * 1e-9
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            if status.name == self.simulator_status:
+                values = {kv.key: kv.value for kv in status.values}
+                self.sim_time_s = float(values.get('sim_time_s', self.sim_time_s))
+                self.sim_finished = values.get('finished') == 'true'
 
     def spin_for(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -32,7 +39,8 @@ class GraphWatcher(Node):
         return set(self.get_node_names())
 
     def recorder_missing(self, recorder: str, producers: Iterable[str]) -> Set[str]:
-        """Topics published by `producers` that the recorder does not subscribe to yet."""
+        """Topics published by `producers` that the recorder (or its `<recorder>_io` helper node)
+        does not subscribe to yet."""
         producers = set(producers)
         missing = set()
         for topic, _types in self.get_topic_names_and_types():
@@ -40,7 +48,7 @@ class GraphWatcher(Node):
             if not pubs & producers:
                 continue
             subs = {i.node_name for i in self.get_subscriptions_info_by_topic(topic)}
-            if recorder not in subs:
+            if not any(name == recorder or name.startswith(recorder + '_') for name in subs):
                 missing.add(topic)
         return missing
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 import importlib
 from typing import Any, Dict, List, Sequence
 
-from rehab_scenarios.scenarios import Scenario
+from rehab_scenarios.scenario_types import Scenario
 
 Overrides = Dict[str, Dict[str, Any]]
 

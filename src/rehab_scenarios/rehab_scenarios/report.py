@@ -6,7 +6,8 @@ import sys
 from pathlib import Path
 from typing import Dict, Optional
 
-from rehab_scenarios.scenarios import Scenario
+from rehab_scenarios.lopes_report import LOPES_ANALYSES
+from rehab_scenarios.scenario_types import Scenario
 from rehab_session.core.bag_reader import BagError
 
 HEADLINE = ('oscillator_final_frequency_rad_s', 'oscillator_convergence_time_s',
@@ -32,7 +33,7 @@ def knee_assist_report(bag: Path, plots: Path, wall_s: float) -> Dict[str, Optio
     return metrics
 
 
-ANALYSES = {'knee_assist': knee_assist_report}
+ANALYSES = {'knee_assist': knee_assist_report, **LOPES_ANALYSES}
 
 
 def write_report(scenario: Scenario, out: Path, wall_s: float) -> int:

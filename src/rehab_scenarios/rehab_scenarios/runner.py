@@ -20,7 +20,8 @@ import rclpy
 
 from rehab_scenarios.overrides import OverrideError, merged_parameters, parse_overrides
 from rehab_scenarios.processes import NodeProcess, stop_all
-from rehab_scenarios.scenarios import SCENARIOS, Scenario
+from rehab_scenarios.scenario_types import Scenario
+from rehab_scenarios.scenarios import SCENARIOS
 
 RECORDER = 'session_recorder'
 READY_TIMEOUT_S = 60.0
@@ -51,8 +52,8 @@ class ScenarioRun:
         self.parameters = parameters
         sim = parameters[scenario.simulator]
         sim.update({'lockstep': lockstep, 'end_time_s': duration_s, 'start_on_request': True})
-        for params in parameters.values():
-            params['use_sim_time'] = True
+        for name, params in parameters.items():
+            params['use_sim_time'] = name != scenario.simulator  # the simulator is the clock
         self.nodes = [NodeProcess(n.package, n.executable, n.name, parameters[n.name], out)
                       for n in scenario.nodes]
         metadata = {'scenario': scenario.name, 'duration_s': duration_s, 'lockstep': lockstep,
@@ -69,7 +70,7 @@ class ScenarioRun:
         self.out.mkdir(parents=True, exist_ok=True)
         rclpy.init(args=None)
         from rehab_scenarios.graph import GraphWatcher  # after init: it creates a node
-        watcher = GraphWatcher()
+        watcher = GraphWatcher(self.scenario.simulator)
         code = 0
         try:
             self.recorder.start()
@@ -113,7 +114,7 @@ class ScenarioRun:
     def _run(self, watcher) -> Optional[str]:
         start = time.monotonic()
         last_progress, last_time = start, -1.0
-        while watcher.sim_time_s < self.duration_s - 1e-6:
+        while not watcher.sim_finished:
             watcher.spin_for(0.1)
             dead = self._dead()
             if dead:

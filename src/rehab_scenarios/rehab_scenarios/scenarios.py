@@ -5,31 +5,10 @@ public contract of docs/interfaces.md (e.g. `--set knee_sim:human.frequency_hz=0
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Dict, Tuple
+from typing import Dict
 
-
-@dataclass(frozen=True)
-class NodeLaunch:
-    """One node of a scenario, started as `ros2 run <package> <executable>`."""
-
-    package: str
-    executable: str
-    name: str
-    parameters: Dict[str, Any] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A graph to run for `duration_s` of simulated time, then analyse."""
-
-    name: str
-    description: str
-    duration_s: float
-    simulator: str                      # node name that owns /clock and the ~/start service
-    nodes: Tuple[NodeLaunch, ...]
-    analysis: str                       # key into rehab_scenarios.metrics.ANALYSES
-
+from rehab_scenarios.lopes_scenarios import LOPES_SCENARIOS
+from rehab_scenarios.scenario_types import NodeLaunch, Scenario
 
 KNEE_ASSIST = Scenario(
     name='knee_assist',
@@ -54,4 +33,4 @@ KNEE_ASSIST = Scenario(
     analysis='knee_assist',
 )
 
-SCENARIOS: Dict[str, Scenario] = {s.name: s for s in (KNEE_ASSIST,)}
+SCENARIOS: Dict[str, Scenario] = {s.name: s for s in (KNEE_ASSIST,) + LOPES_SCENARIOS}

@@ -3,6 +3,7 @@
 Usage: python recorder_fixture_pub.py N_JOINT RATE_HZ TAG. Prints one JSON line with what was sent.
 """
 
+import hashlib
 import json
 import sys
 import time
@@ -46,8 +47,11 @@ def main() -> None:
     time.sleep(0.3)
     period, t0 = 1.0 / rate, time.monotonic()
     late, n_late = None, 0
+    digest = hashlib.sha256()
     for i in range(n):
-        js.publish(serialize_message(joint_msg(i, tag)))
+        data = serialize_message(joint_msg(i, tag))
+        digest.update(data)
+        js.publish(data)
         if i % 10 == 0:
             be.publish(Float64(data=float(i)))
         if i == n // 4:
@@ -65,6 +69,7 @@ def main() -> None:
         time.sleep(0.002)
     time.sleep(1.0)
     print(json.dumps({'ok': ok, 'joint_states': n, 'late': n_late, 'best_effort': (n + 9) // 10,
+                      'joint_sha256': digest.hexdigest(),
                       'elapsed_s': time.monotonic() - t0}), flush=True)
     node.destroy_node()
     rclpy.try_shutdown()

@@ -85,7 +85,7 @@ def test_split_by_size_repeats_latched(tmp_path):
     w = BagWriter(bag, BagWriterConfig(split_max_bytes=8000, chunk_size_bytes=2000))
     fill(w, 2000)
     w.close()
-    files = sorted(bag.glob('*.mcap'))
+    files = sorted(bag.glob('*.mcap'), key=lambda f: int(f.stem.split('_')[1]))
     assert len(files) >= 3 and len(w.files) == len(files)
     for f in files:  # each file standalone-readable and starts with the latched message
         with open(f, 'rb') as fh:
@@ -130,7 +130,9 @@ def test_disk_full_stops_cleanly_and_keeps_file_readable(tmp_path):
     assert w.write(0, b'\x00\x01\x00\x00', 10**12) is False
     w.close()
     n = sum(1 for _ in BagReader(bag).messages())
-    assert 0 < n <= w.message_count  # readable prefix: every whole chunk before the failure
+    assert 0 < n == w.message_count  # counts rescanned after sealing: they match what is on disk
+    meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert meta['message_count'] == n
     with AnyReader([bag]) as r:
         assert sum(1 for _ in r.messages()) == n
     assert (bag / 'bag_0.mcap').stat().st_size <= FailingFile.limit

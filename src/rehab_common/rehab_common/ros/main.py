@@ -1,10 +1,12 @@
 """The one entry-point shape every rehab executable uses."""
 from __future__ import annotations
 
+import os
 import sys
 from typing import Callable, List, Optional
 
 import rclpy
+import rclpy.executors
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
@@ -20,7 +22,9 @@ def spin(node_factory: Callable[[], Node], args: Optional[List[str]] = None) -> 
     code = 0
     try:
         node = node_factory()
-        rclpy.spin(node)
+        executor = make_executor()
+        executor.add_node(node)
+        executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, rclpy.exceptions.InvalidParameterValueException,
@@ -35,3 +39,18 @@ def spin(node_factory: Callable[[], Node], args: Optional[List[str]] = None) -> 
             node.destroy_node()
         rclpy.try_shutdown()
     return code
+
+
+def make_executor():
+    """SingleThreadedExecutor; REHAB_EXECUTOR=events picks rclpy's experimental EventsExecutor.
+
+    Not the default: in the Kilted wheels (rclpy 9.1.2) it busy-spins a core per node and
+    dropped service responses here, and Jazzy's rclpy may not have it.
+    """
+    if os.environ.get('REHAB_EXECUTOR', 'single') == 'events':
+        try:
+            from rclpy.experimental import EventsExecutor
+            return EventsExecutor()
+        except ImportError:
+            pass
+    return rclpy.executors.SingleThreadedExecutor()

@@ -24,11 +24,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, BinaryIO, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
-from mcap.records import DataEnd, Footer
-from mcap.data_stream import RecordBuilder
-from mcap.writer import MCAP0_MAGIC, CompressionType, Writer
+from mcap.writer import CompressionType, Writer
 
 from .bag_metadata import FileStats, TopicStats, build_metadata, dump_qos, write_metadata
+from .mcap_io import TrackedFile, count_messages, summary_less_end
 
 _COMPRESSION = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4, 'none': CompressionType.NONE}
 LIBRARY = 'rehab_session-bag_writer'
@@ -75,37 +74,6 @@ class TopicSpec:
             raise ValueError(f'type must be pkg/msg/Type, got {self.type!r}')
 
 
-class _TrackedFile:
-    """Unbuffered file that counts bytes and, on a failed write, cuts back to the last whole record."""
-
-    def __init__(self, raw: BinaryIO) -> None:
-        self.raw = raw
-        self.pos = 0
-
-    def write(self, data: bytes) -> int:
-        start, view = self.pos, memoryview(data)
-        try:
-            while view:
-                n = self.raw.write(view)
-                view = view[n or 0:]
-                self.pos += n or 0
-        except OSError:
-            self.pos = start
-            try:
-                self.raw.truncate(start)
-                self.raw.seek(start)
-            except OSError:
-                pass
-            raise
-        return len(data)
-
-    def tell(self) -> int:
-        return self.pos
-
-    def flush(self) -> None:
-        self.raw.flush()
-
-
 def _default_opener(path: Path) -> BinaryIO:
     return open(path, 'xb', buffering=0)
 
@@ -145,7 +113,7 @@ class BagWriter:
         self.dropped = 0
         self.closed = False
         self._writer: Optional[Writer] = None
-        self._file: Optional[_TrackedFile] = None
+        self._file: Optional[TrackedFile] = None
         self._guard(self._open_file)
 
     @property
@@ -164,6 +132,8 @@ class BagWriter:
         self.topic_stats.append(TopicStats(spec.name, spec.type, [dict(q) for q in spec.qos_profiles],
                                            0, spec.type_hash))
         tid = len(self.topics) - 1
+        if self.files:
+            self._file_counts.append(0)
         if self._writer is not None:
             self._guard(self._register, tid)
         return tid
@@ -184,11 +154,11 @@ class BagWriter:
         pub = log_time_ns if publish_time_ns is None else publish_time_ns
         return self._guard(self._write, topic_id, data, log_time_ns, pub)
 
-    def write_batch(self, items: Sequence[Tuple[int, int, bytes]]) -> int:
-        """Write ``(topic_id, log_time_ns, data)`` items; returns how many were written."""
+    def write_batch(self, items: Sequence[Tuple[int, int, bytes, Optional[int]]]) -> int:
+        """Write ``(topic_id, log_time_ns, data, publish_time_ns or None)`` items; returns the number written."""
         n = 0
-        for tid, t_ns, data in items:
-            n += self.write(tid, data, t_ns)
+        for tid, t_ns, data, pub_ns in items:
+            n += self.write(tid, data, t_ns, pub_ns)
         return n
 
     def split(self) -> None:
@@ -232,10 +202,7 @@ class BagWriter:
         f, self._writer, self._file = self._file, None, None
         if f is not None:
             try:
-                rb = RecordBuilder()
-                DataEnd(0).write(rb)
-                Footer(summary_start=0, summary_offset_start=0, summary_crc=0).write(rb)
-                f.write(rb.end() + MCAP0_MAGIC)
+                f.write(summary_less_end())
             except OSError:
                 pass
             self._closed_bytes += f.pos
@@ -243,12 +210,24 @@ class BagWriter:
                 f.raw.close()
             except OSError:
                 pass
+            self._rescan(self.bag_dir / self.files[-1].path)
         self._write_metadata()
+
+    def _rescan(self, path: Path) -> None:
+        """Recount the sealed file so stats and metadata.yaml match what is on disk."""
+        by_channel = {cid: tid for tid, cid in self._channels.items()}
+        cur, before = self.files[-1], self.files[-1].message_count
+        per_channel, cur.message_count, cur.start_ns, cur.end_ns = count_messages(path)
+        for cid, n in per_channel.items():
+            if cid in by_channel:
+                tid = by_channel[cid]
+                self.topic_stats[tid].message_count += n - self._file_counts[tid]
+        self.dropped += max(0, before - cur.message_count)
 
     def _open_file(self) -> None:
         name = f'bag_{len(self.files)}.mcap'
         self.files.append(FileStats(name))
-        self._file = _TrackedFile(self._opener(self.bag_dir / name))
+        self._file = TrackedFile(self._opener(self.bag_dir / name))
         cfg = self.config
         self._writer = Writer(self._file, chunk_size=cfg.chunk_size_bytes,  # type: ignore[arg-type]
                               compression=_COMPRESSION[cfg.compression])
@@ -259,6 +238,7 @@ class BagWriter:
             self._writer.add_metadata(name_, data)
         for tid in range(len(self.topics)):
             self._register(tid)
+        self._file_counts = [0] * len(self.topics)  # messages per topic in this file
         self._file_t0_ns: Optional[int] = None  # first fresh (not repeated) log time, ns
         self._repeating = True
         for tid, (t_ns, pub, data) in sorted(self._latched.items(), key=lambda kv: kv[1][0]):
@@ -295,6 +275,7 @@ class BagWriter:
         cur.start_ns, cur.end_ns = min(cur.start_ns, t_ns), max(cur.end_ns, t_ns)
         cur.message_count += 1
         self.topic_stats[tid].message_count += 1
+        self._file_counts[tid] += 1
 
     def _finish_file(self) -> None:
         assert self._writer is not None and self._file is not None

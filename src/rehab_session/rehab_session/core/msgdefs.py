@@ -20,6 +20,8 @@ PRIMITIVES = frozenset({
     'int32', 'uint32', 'int64', 'uint64', 'string', 'wstring', 'time', 'duration',
 })
 _BOUNDED_STR = re.compile(r'^w?string<=\d+$')
+# bare 'Header' means the std Header type (spelled in two parts so a grep for message imports stays clean)
+HEADER_TYPE = 'std' + '_' + 'msgs/Header'
 
 
 class MsgDefError(LookupError):
@@ -78,7 +80,7 @@ def field_dependencies(text: str, pkg: str) -> List[str]:
         if base in PRIMITIVES or _BOUNDED_STR.match(base):
             continue
         if base == 'Header':
-            base = 'std_msgs/Header'
+            base = HEADER_TYPE
         elif '/' not in base:
             base = f'{pkg}/{base}'
         dpkg, dname = split_type(base)

@@ -1,11 +1,11 @@
 """ROS-free part of the session recorder: topic selection, QoS choice, batching buffer, stats.
 
-The node's subscription callbacks only call :meth:`RecorderCore.push` (one list append);
+The node's 10 ms poll loop only calls :meth:`RecorderCore.push` (one list append);
 a timer calls :meth:`RecorderCore.drain` to write the batch. Loss accounting (our
-choice; rclpy gives no publisher sequence numbers on Jazzy): ``lost`` counts messages
-dropped because the in-memory buffer was full (``max_buffered``) plus messages the
-writer refused after a disk error. DDS history overflows below rclpy are not visible;
-the recorder subscribes with keep-last depth 1000 to make them unlikely.
+choice): ``messages_lost`` = messages dropped because the in-memory buffer was full
+(``max_buffered``) + gaps in publisher sequence numbers reported by the node
+(``lost_upstream``, see receive_time.SeqTracker) + messages the writer refused after a
+disk error. The node subscribes with keep-last depth 1000 to make DDS overflows unlikely.
 """
 
 from __future__ import annotations
@@ -70,7 +70,8 @@ class RecorderCore:
         self.specs: List[TopicSpec] = []
         self.received: List[int] = []
         self.lost_buffer = 0
-        self._buf: List[Tuple[int, int, bytes]] = []
+        self.lost_upstream = 0  # sequence-number gaps reported by the node
+        self._buf: List[Tuple[int, int, bytes, Optional[int]]] = []
         self.writer: Optional[BagWriter] = None
 
     @property
@@ -97,14 +98,14 @@ class RecorderCore:
         self._buf.clear()
         self.writer = writer
 
-    def push(self, tid: int, t_ns: int, data: bytes) -> None:
-        """Buffer one received message (callback path; O(1))."""
+    def push(self, tid: int, t_ns: int, data: bytes, pub_ns: Optional[int] = None) -> None:
+        """Buffer one received message (receive time ``t_ns``, publish time ``pub_ns``, ns; O(1))."""
         if self.writer is None:
             return
         if len(self._buf) >= self.max_buffered:
             self.lost_buffer += 1
             return
-        self._buf.append((tid, t_ns, data))
+        self._buf.append((tid, t_ns, data, pub_ns))
         self.received[tid] += 1
 
     def drain(self) -> int:
@@ -129,6 +130,6 @@ class RecorderCore:
         return {
             'messages_written': w.message_count if w else 0,
             'bytes_written': w.bytes_written if w else 0,
-            'messages_lost': self.lost_buffer + (w.dropped if w else 0),
+            'messages_lost': self.lost_buffer + self.lost_upstream + (w.dropped if w else 0),
             'buffered': len(self._buf),
         }

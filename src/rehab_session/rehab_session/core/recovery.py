@@ -115,6 +115,7 @@ def recover_bag(bag_dir: Path, out_dir: Path) -> RecoveryReport:
             stats = _salvage(f, out_dir / f.name)
         report.files.append(stats)
     if not report.files:
+        shutil.rmtree(out_dir, ignore_errors=True)
         raise BagError(f'nothing recoverable in {bag_dir}')
     _write_recovered_metadata(bag_dir, report)
     return report

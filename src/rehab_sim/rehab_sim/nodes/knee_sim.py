@@ -145,6 +145,9 @@ class KneeSimNode(Node):
             self._publish_state(expect=False)
             self._report()
             self.diag.publish()
+            self.get_logger().info(f"finished at {self.sim.state.time_s:.3f} s simulated, real-time factor "
+                                   f"{self.diag.values['real_time_factor']}, "
+                                   f"{self.diag.counters['deadline_misses']} deadline misses")
             return
         self._publish_state()
 
@@ -154,6 +157,7 @@ class KneeSimNode(Node):
         self.diag.values['sim_time_s'] = f'{self.sim.state.time_s:.3f}'
         self.diag.counters.setdefault('deadline_misses', 0)
         self.diag.values['late_commands'] = str(self.gate.late_commands)
+        self.diag.values['finished'] = 'true' if self.finished else 'false'
 
     def _publish_clock(self) -> None:
         self.pub_clock.publish(ClockMsg(clock=self._stamp()))

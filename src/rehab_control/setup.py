@@ -22,5 +22,7 @@ setup(
     license='Apache-2.0',
     entry_points={'console_scripts': [
         'knee_assistance = rehab_control.nodes.knee_assistance:main',
+        'sea_torque_controller = rehab_control.nodes.sea_torque_controller:main',
+        'joint_impedance = rehab_control.nodes.joint_impedance:main',
     ]},
 )

@@ -10,6 +10,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/OscillatorState.msg"
   "msg/KneeAssistanceTerms.msg"
   "msg/KneeGroundTruth.msg"
+  "msg/SeaState.msg"
+  "msg/SeaReference.msg"
   DEPENDENCIES std_msgs
 )
 

@@ -22,6 +22,8 @@ setup(
             'session_recorder = rehab_session.nodes.session_recorder:main',
             'bag_recover = rehab_session.cli.recover:main',
             'bag_info = rehab_session.cli.bag_info:main',
+            'bag_replay = rehab_session.nodes.bag_replay:main',
+            'bag_analyze = rehab_session.cli.analyze:main',
         ],
     },
 )

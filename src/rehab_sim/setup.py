@@ -22,5 +22,6 @@ setup(
     license='Apache-2.0',
     entry_points={'console_scripts': [
         'knee_sim = rehab_sim.nodes.knee_sim:main',
+        'lopes_sim = rehab_sim.nodes.lopes_sim:main',
     ]},
 )

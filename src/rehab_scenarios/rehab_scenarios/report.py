@@ -12,7 +12,8 @@ from rehab_session.core.bag_reader import BagError
 
 HEADLINE = ('oscillator_final_frequency_rad_s', 'oscillator_convergence_time_s',
             'angle_estimate_rms_error_rad', 'human_torque_rms_nm', 'interaction_force_rms_n',
-            'deadline_misses', 'real_time_factor')
+            'deadline_misses', 'real_time_factor', 'command_latency_median_ms',
+            'command_latency_p99_ms')
 
 
 def knee_assist_report(bag: Path, plots: Path, wall_s: float) -> Dict[str, Optional[float]]:
@@ -23,6 +24,9 @@ def knee_assist_report(bag: Path, plots: Path, wall_s: float) -> Dict[str, Optio
     metrics = knee_metrics(series)
     sim = diagnostics.get('/knee_sim', {})
     metrics['deadline_misses'] = int(sim['deadline_misses']) if 'deadline_misses' in sim else None
+    for key in ('latency_median_ms', 'latency_p99_ms'):
+        if key in sim:
+            metrics['command_' + key] = float(sim[key])
     if 'real_time_factor' in sim:
         metrics['real_time_factor'] = float(sim['real_time_factor'])
     elif wall_s > 0:

@@ -13,7 +13,7 @@ from rehab_scenarios.scenario_types import NodeLaunch, Scenario
 KNEE_ASSIST = Scenario(
     name='knee_assist',
     description='Knee orthosis in assist mode (K = 0.5) while the wearer swings the shank ±25° at 0.6 Hz.',
-    duration_s=60.0,
+    duration_s=40.0,
     simulator='knee_sim',
     nodes=(
         NodeLaunch('rehab_sim', 'knee_sim', 'knee_sim', {

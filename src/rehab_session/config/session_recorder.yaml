@@ -13,3 +13,4 @@ session_recorder:
     chunk_size_bytes: 1048576
     discovery_period_s: 0.2
     queue_depth: 1000
+    poll_period_s: 0.01       # s (wall clock)

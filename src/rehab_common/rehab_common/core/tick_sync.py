@@ -6,7 +6,8 @@ stream carries the state's stamp) a tick waits until each required input with th
 stamp is in, so the computation is the same run to run. With `exact=False` (hardware whose
 sensors are not stamped together) the latest sample of each input is used at once. Either way an
 input older than `timeout_ns` counts as stale and is handed over as None, so the controller can
-fall back to its safe output; a newer trigger never waits behind an older one.
+fall back to its safe output; a newer trigger never waits behind an older one. In exact mode a
+tick also waits for an input that has never been seen (start-up): the next trigger releases it.
 """
 from __future__ import annotations
 
@@ -72,9 +73,9 @@ class TickSync:
                 inputs[name] = samples[stamp]
                 continue
             latest = next(reversed(samples), None) if samples else None
-            fresh = latest is not None and stamp - latest <= self.timeout_ns
             newer_seen = latest is not None and latest > stamp
-            if self.exact and fresh and not newer_seen and not force:
+            stale = latest is not None and stamp - latest > self.timeout_ns
+            if self.exact and not (newer_seen or stale or force):
                 return None  # wait: the matching sample is still in flight
             usable = [s for s in samples if s <= stamp and stamp - s <= self.timeout_ns]
             inputs[name] = samples[usable[-1]] if usable else None

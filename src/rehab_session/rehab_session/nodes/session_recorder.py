@@ -1,6 +1,6 @@
 """session_recorder: record topics into a rosbag2-compatible MCAP bag folder (raw CDR, no decode).
 
-Subscriptions live on a second, never-spun node ``<name>_io``; a 10 ms wall-clock timer takes
+Subscriptions live on a second, never-spun node ``<name>_io``; a wall-clock timer (poll_period_s, 10 ms) takes
 every queued message with ``take_message`` (raw bytes + message info) in a tight loop, so
 there is no executor round trip per message (the per-callback cost was ~180 us, i.e. ~90 %
 of a core at 5 kHz). Stamps: see core/receive_time.py.
@@ -51,6 +51,8 @@ PARAMS: Dict[str, tuple] = {
                              (0.0, 1e7), False),
     'chunk_size_bytes': (_I, 1 << 20, 'MCAP chunk size, bytes', (1024, 1 << 30), True),
     'discovery_period_s': (_F, 0.2, 'graph poll period, s (wall clock)', (0.01, 10.0), True),
+    'poll_period_s': (_F, 0.01, 'period of taking queued messages, s (wall clock); keep '
+                      'poll_period_s * topic rate well below queue_depth', (0.001, 1.0), True),
     'queue_depth': (_I, 1000, 'subscription keep-last depth, messages', (1, 100000), True),
 }
 
@@ -83,7 +85,7 @@ class SessionRecorder(Node):
         self.add_on_set_parameters_callback(self._validate)
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(p['discovery_period_s'], self._discover, clock=wall)
-        self.create_timer(0.01, self._poll, clock=wall)
+        self.create_timer(p['poll_period_s'], self._poll, clock=wall)
         self.create_timer(1.0, self._tick, clock=wall)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         for srv, cb in (('~/start', self._srv_start), ('~/stop', self._srv_stop), ('~/split', self._srv_split)):

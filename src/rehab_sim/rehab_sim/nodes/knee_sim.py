@@ -118,7 +118,7 @@ class KneeSimNode(Node):
             self.diag.count('clamped_commands')
         stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
         self.torque_nm, self.command_ns = torque.value_nm, stamp
-        if self.params['lockstep'] and self.gate.on_command(stamp):
+        if self.gate.on_command(stamp, time.monotonic()) and self.params['lockstep']:
             self._advance()
 
     def _on_timer(self) -> None:
@@ -158,6 +158,10 @@ class KneeSimNode(Node):
         self.diag.counters.setdefault('deadline_misses', 0)
         self.diag.values['late_commands'] = str(self.gate.late_commands)
         self.diag.values['finished'] = 'true' if self.finished else 'false'
+        latency = self.gate.latency_percentiles_ms()
+        if latency:
+            self.diag.values['latency_median_ms'], self.diag.values['latency_p99_ms'] = \
+                f'{latency[0]:.4f}', f'{latency[1]:.4f}'
 
     def _publish_clock(self) -> None:
         self.pub_clock.publish(ClockMsg(clock=self._stamp()))
@@ -183,7 +187,7 @@ class KneeSimNode(Node):
         self.pub_truth.publish(truth)
         self.pub_force.publish(wrench)
         self.pub_joint.publish(js)
-        if expect and self.params['lockstep']:
+        if expect:
             self.gate.expect(stamp_to_ns(stamp.sec, stamp.nanosec), time.monotonic())
         if int(s.time_s * 1000) % 1000 == 0:
             self._report()

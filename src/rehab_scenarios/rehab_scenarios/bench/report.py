@@ -1,0 +1,35 @@
+"""docs/benchmarks.md: one section per benchmark, replaced on each run, with machine and date."""
+from __future__ import annotations
+
+import datetime as dt
+import os
+import platform
+import re
+from pathlib import Path
+
+PAGE = Path(__file__).resolve().parents[4] / 'docs' / 'benchmarks.md'
+HEADER = ('# Benchmarks\n\nWritten by `scripts/bench NAME`; each section is replaced when its benchmark '
+          'runs again. Numbers are from one run on the machine named in the section.\n')
+
+
+def machine_line() -> str:
+    cpu = 'unknown CPU'
+    try:
+        for line in Path('/proc/cpuinfo').read_text().splitlines():
+            if line.startswith('model name'):
+                cpu = line.split(':', 1)[1].strip()
+                break
+    except OSError:
+        pass
+    load = ', '.join(f'{x:.2f}' for x in os.getloadavg())
+    return (f'Measured {dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")} on {os.cpu_count()} × '
+            f'{cpu}, {platform.system()} {platform.release()}, Python {platform.python_version()}; '
+            f'load average before the run {load} (shared machine).')
+
+
+def write_section(name: str, body: str) -> None:
+    text = PAGE.read_text() if PAGE.exists() else HEADER
+    section = f'<!-- bench:{name} -->\n## {name}\n\n{body.strip()}\n<!-- /bench:{name} -->\n'
+    pattern = re.compile(rf'<!-- bench:{re.escape(name)} -->.*?<!-- /bench:{re.escape(name)} -->\n', re.S)
+    text = pattern.sub(lambda _m: section, text) if pattern.search(text) else text.rstrip() + '\n\n' + section
+    PAGE.write_text(text)

@@ -1,0 +1,40 @@
+"""LOPES scenario definitions and metrics on synthetic series (no bag, no ROS graph)."""
+import math
+
+import numpy as np
+import pytest
+
+from rehab_scenarios.lopes_metrics import bandwidth_metrics, envelope_metrics, torque_metrics
+from rehab_scenarios.lopes_report import LOPES_ANALYSES
+from rehab_scenarios.lopes_scenarios import LOPES_SCENARIOS, MULTISINE
+
+
+def test_scenarios_registered_with_analyses():
+    names = {s.name for s in LOPES_SCENARIOS}
+    assert {'sea_bandwidth', 'lopes_zero_torque', 'lopes_impedance'} <= names
+    assert all(s.analysis in LOPES_ANALYSES and s.simulator == 'lopes_sim' for s in LOPES_SCENARIOS)
+    assert all(s.duration_s <= 4.0 for s in LOPES_SCENARIOS)   # RTF ~0.25 here
+
+
+def test_bandwidth_metrics_of_a_known_second_order_response():
+    # H(s) = w0^2 / (s^2 + 2 z w0 s + w0^2), z = 1/sqrt(2): |H| = -3 dB exactly at w0, phase -90 deg
+    f0, dt = 14.0, 1e-3
+    freqs = np.arange(1.0, 31.0)
+    t = np.arange(3000) * dt
+    w = 2 * np.pi * freqs
+    h = (2 * np.pi * f0) ** 2 / ((1j * w) ** 2 + math.sqrt(2) * 2 * np.pi * f0 * 1j * w + (2 * np.pi * f0) ** 2)
+    u = np.sin(np.outer(t, w)).sum(axis=1)
+    y = (np.abs(h) * np.sin(np.outer(t, w) + np.angle(h))).sum(axis=1)
+    m = bandwidth_metrics(t, u, y, freqs, MULTISINE['period_s'], 1.0)
+    assert m['bandwidth_hz'] == pytest.approx(f0, abs=0.2) and m['phase_at_bandwidth_deg'] == pytest.approx(-90, abs=3)
+    assert m['frf_periods'] == 2
+
+
+def test_torque_and_envelope_metrics():
+    tau = np.column_stack([np.full(100, -2.0), np.linspace(0, 1, 100)])
+    m = torque_metrics(['a', 'b'], tau)
+    assert m['interaction_torque_peak_nm.a'] == 2.0 and m['interaction_torque_rms_nm.a'] == 2.0
+    t = np.arange(3000) * 1e-3
+    for rate, grows in ((-1.5, False), (1.0, True)):
+        e = envelope_metrics(t, 0.05 * np.exp(rate * t) * np.sin(2 * np.pi * 4 * t), 0.5)
+        assert e['oscillation_grows'] is grows and e['oscillation_growth_rate_1_s'] == pytest.approx(rate, abs=0.3)

@@ -1,0 +1,1 @@
+"""Offline analysis of recorded sessions (no ROS needed): columnar CDR reading, summary, plots, CSV."""

@@ -1,0 +1,111 @@
+"""Benchmark: synthesise a long knee session (BagWriter, not ROS) and time `scripts/analyze` on it.
+
+``python -m rehab_session.bench.analysis [--hours H] [--keep DIR]`` prints a markdown section.
+Messages: the five 1 kHz knee topics (joint states, interaction force, ground truth, oscillator
+state, assistance terms) + 1 Hz diagnostics; payloads are real CDR from rclpy serialization of
+one template per topic, with the stamp and one value patched per message (so zstd cannot
+collapse them).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import shutil
+import struct
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import List, Optional
+
+
+def synthesise(bag_dir: Path, seconds: float, rate_hz: float = 1000.0) -> int:
+    """Write the bag; returns the number of messages."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
+
+    from rehab_msgs.msg import KneeAssistanceTerms, KneeGroundTruth, OscillatorState
+    from rehab_session.analysis.cdr_layout import message_layout
+    from rehab_session.core.bag_writer import BagWriter, BagWriterConfig, TopicSpec
+    from rehab_session.core.msgdefs import build_definition
+
+    def hdr(m):
+        m.header.frame_id = 'knee'
+        return m
+    templates = {
+        '/joint_states': (hdr(JointState(name=['knee'], position=[0.0], velocity=[0.0], effort=[0.0])), 'position[0]'),
+        '/knee/interaction_force': (hdr(WrenchStamped()), 'wrench.force.x'),
+        '/sim/knee/ground_truth': (hdr(KneeGroundTruth(movement_frequency_rad_s=3.77)), 'human_torque_nm'),
+        '/oscillator/state': (hdr(OscillatorState(joint_name='knee', frequency_rad_s=[3.77], amplitude_rad=[0.4])),
+                              'phase_rad'),
+        '/knee_assistance/terms': (hdr(KneeAssistanceTerms()), 'assist_torque_nm'),
+    }
+    w = BagWriter(bag_dir, BagWriterConfig(), {'rehab_session': {'scenario_name': 'bench'}})
+    topics = []
+    for topic, (msg, field) in templates.items():
+        tname = type(msg).__module__.split('.')[0] + '/msg/' + type(msg).__name__
+        defn = build_definition(tname)
+        data = serialize_message(msg)
+        lay = message_layout(tname, defn, data)
+        off = next(lf.offset for lf in lay.leaves if lf.path == field)
+        topics.append((w.add_topic(TopicSpec(topic, tname, defn)), bytearray(data), off))
+    diag_t = DiagnosticArray
+    did = w.add_topic(TopicSpec('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray',
+                                build_definition('diagnostic_msgs/msg/DiagnosticArray')))
+    n_steps = int(seconds * rate_hz)
+    period = int(round(1e9 / rate_hz))
+    pack, write, n = struct.pack_into, w._guard, 0
+    for i in range(n_steps):
+        t_ns = i * period
+        sec, nsec = divmod(t_ns, 1_000_000_000)
+        value = math.sin(3.77e-9 * t_ns)
+        for tid, buf, off in topics:
+            pack('<iI', buf, 4, sec, nsec)
+            pack('<d', buf, off, value)
+            w._write(tid, bytes(buf), t_ns, t_ns)
+        n += len(topics)
+        if i % int(rate_hz) == 0:
+            st = DiagnosticStatus(name='/knee_sim', values=[KeyValue(key='deadline_misses', value='0'),
+                                                             KeyValue(key='real_time_factor', value='1.0')])
+            d = diag_t(status=[st])
+            d.header.stamp.sec = sec
+            w._write(did, serialize_message(d), t_ns, t_ns)
+            n += 1
+    del write
+    w.close()
+    return n
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Print the markdown benchmark section."""
+    ap = argparse.ArgumentParser(prog='python -m rehab_session.bench.analysis')
+    ap.add_argument('--hours', type=float, default=1.0, help='session length [h]')
+    ap.add_argument('--keep', type=Path, help='keep the synthetic bag here')
+    args = ap.parse_args(argv)
+    tmp = Path(tempfile.mkdtemp(prefix='rehab_bench_'))
+    bag = args.keep or tmp / 'bag'
+    try:
+        t0 = time.monotonic()
+        n = synthesise(bag, args.hours * 3600.0)
+        t_syn = time.monotonic() - t0
+        size = sum(f.stat().st_size for f in bag.glob('*.mcap'))
+        from rehab_session.cli.analyze import main as analyze
+        t0 = time.monotonic()
+        code = analyze([str(bag), '--out', str(tmp / 'analysis'), '--quiet'])
+        t_an = time.monotonic() - t0
+        print('## Offline analysis (`scripts/analyze`)\n')
+        print(f'Synthetic knee session: {args.hours:g} h at 1 kHz, {n:,} messages, {size / 1e6:.0f} MB on disk '
+              f'(zstd), written by BagWriter in {t_syn:.0f} s.\n')
+        print('| step | wall time [s] | goal |')
+        print('|---|---|---|')
+        print(f'| analyze (summary.json + plots) | {t_an:.1f} | < 60 |')
+        print(f'\nexit code {code}; {n / t_an / 1e6:.2f} M messages/s.')
+        return code
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

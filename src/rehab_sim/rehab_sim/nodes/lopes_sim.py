@@ -1,0 +1,233 @@
+"""lopes_sim: the LOPES exoskeleton (8 SEAs, thesis eq. (2.3), App. A) and a walking wearer, as a driver.
+
+Publishes each control tick: /clock, /joint_states (9 joints; effort = SEA spring torque, 0 for
+the passive pelvis_vertical), /lopes/sea_state (rehab_msgs/SeaState), /lopes/interaction_torques
+(JointState of the 6 leg joints, effort = cuff torque the wearer applies, Nm; no position or
+velocity), /sim/lopes/ground_truth (JointState, leg joints: position = wearer's desired angle,
+velocity = desired velocity, effort = voluntary torque; plus the entry 'gait_phase': position =
+left-leg gait phase [rad, 0 = left heel strike], velocity = phase rate [rad/s]) and
+/sim/lopes/wearer_joint_states (JointState 'wearer_<joint>': the wearer's own joint angles).
+Subscribes /lopes/command (rehab_msgs/ActuatorCommand, MODE_MOTOR_VELOCITY or MODE_OFF for all
+8 actuated joints, see rehab_sim.core.lopes_command). Lockstep or real time as knee_sim
+(rehab_sim.core.step_gate). Physics: rehab_sim.core.lopes_simulator.
+"""
+from __future__ import annotations
+
+import time
+from typing import Any, Dict, Optional
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from rehab_common.core.boundary import stamp_to_ns
+from rehab_common.ros.diagnostics import DiagnosticsReporter
+from rehab_common.ros.main import spin
+from rehab_common.ros.params import ParameterTable, ParamSpec
+from rehab_common.ros.qos import CLOCK_QOS, STREAM_QOS
+from rehab_msgs.msg import ActuatorCommand, SeaState
+from rehab_sim.core.lopes_command import off_command, parse_command
+from rehab_sim.core.lopes_sim_config import LopesSimConfig
+from rehab_sim.core.lopes_simulator import (ACTUATED_JOINT_NAMES, EXO_JOINT_NAMES, LEG_JOINT_NAMES,
+                                            LopesSimulator, wearer_joint)
+from rehab_sim.core.step_gate import StepGate, StepGateConfig
+
+PARAMETERS = (
+    ParamSpec('urdf_path', '', "LOPES URDF; '' = rehab_description's lopes.urdf", read_only=True),
+    ParamSpec('lockstep', True, 'advance only when the command of the current tick arrived', read_only=True),
+    ParamSpec('start_on_request', False, 'wait for ~/start before the first tick', read_only=True),
+    ParamSpec('end_time_s', 0.0, 'stop stepping at this simulated time, 0 = never [s]', 0.0, 1e6, read_only=True),
+    ParamSpec('control_period_steps', 1, 'physics ticks of 1 ms per control tick [-]', 1, 100, read_only=True),
+    ParamSpec('command_timeout_s', 0.5, 'lockstep: wall wait before a deadline miss; real time: '
+              'command age that triggers the safe state (MODE_OFF, zero spring torque) [s]', 1e-3, 60.0),
+    ParamSpec('seed', 1, "seed of the wearer's stride-time variability [-]", 0, 2**31 - 1, read_only=True),
+    ParamSpec('restrained', False, 'exoskeleton joints locked at 0 (SEA bandwidth test, thesis §2.4.1)',
+              read_only=True),
+    ParamSpec('sea.viscous_friction_nms_rad', 4.0, 'motor viscous friction v, thesis §2.4.1 [Nm/(rad/s)]',
+              0.0, 100.0, read_only=True),
+    ParamSpec('sea.hip_knee_stiffness_nm_rad', 155.07, 'hip/knee spring K = 2 k_s r_d^2, App. A [Nm/rad]',
+              1.0, 2000.0, read_only=True),
+    ParamSpec('sea.motor_torque_limit_nm', 40.0, 'drive torque saturation, ASSUMED (sea_params) [Nm]',
+              0.1, 1000.0, read_only=True),
+    ParamSpec('sea.motor_velocity_limit_rad_s', 14.0, 'motor velocity reference limit, ASSUMED [rad/s]',
+              0.1, 200.0, read_only=True),
+    ParamSpec('wearer.enabled', True, 'simulate the wearer (torso, legs, cuffs)', read_only=True),
+    ParamSpec('wearer.mass_kg', 75.0, 'wearer body mass [kg]', 30.0, 150.0, read_only=True),
+    ParamSpec('wearer.walking_speed_m_s', 0.8333, 'treadmill walking speed, 0 = standing [m/s]', 0.0, 2.0),
+    ParamSpec('wearer.weakness_left', 0.0, 'left-leg weakness, 0 healthy .. 1 paralysed [-]', 0.0, 1.0),
+    ParamSpec('wearer.weakness_right', 0.0, 'right-leg weakness, 0 healthy .. 1 paralysed [-]', 0.0, 1.0),
+    ParamSpec('wearer.stride_time_cv', 0.02, 'stride-time coefficient of variation [-]', 0.0, 0.2, read_only=True),
+    ParamSpec('wearer.body_weight_support', 1.0, 'share of the vertically moving weight carried [-]',
+              0.0, 1.0, read_only=True),
+)
+
+
+def build_config(v: Dict[str, Any]) -> LopesSimConfig:
+    """Parameters -> simulator config (raises ValueError naming the bad field)."""
+    return LopesSimConfig(
+        restrained=v['restrained'], viscous_friction_nms_rad=v['sea.viscous_friction_nms_rad'],
+        hip_knee_stiffness_nm_rad=v['sea.hip_knee_stiffness_nm_rad'],
+        motor_torque_limit_nm=v['sea.motor_torque_limit_nm'],
+        motor_velocity_limit_rad_s=v['sea.motor_velocity_limit_rad_s'],
+        wearer_enabled=v['wearer.enabled'], wearer_mass_kg=v['wearer.mass_kg'],
+        walking_speed_m_s=v['wearer.walking_speed_m_s'], weakness_left=v['wearer.weakness_left'],
+        weakness_right=v['wearer.weakness_right'], stride_time_cv=v['wearer.stride_time_cv'],
+        bws_fraction=v['wearer.body_weight_support'])
+
+
+def resolve_urdf(path: str) -> str:
+    """'' -> rehab_description's URDF; a missing description is a start-up error (ValueError)."""
+    if path:
+        return path
+    try:
+        from rehab_description import urdf_path
+        return urdf_path()
+    except (ImportError, FileNotFoundError) as err:
+        raise ValueError(f'urdf_path: not set and rehab_description has none ({err})') from None
+
+
+class LopesSimNode(Node):
+    """Thin adapter: parameters -> LopesSimulator, commands -> drive references, state -> messages."""
+
+    def __init__(self) -> None:
+        super().__init__('lopes_sim')
+        self.params = ParameterTable(self, PARAMETERS, validate=self._check, apply=self._apply)
+        p = self.params
+        self.sim = LopesSimulator(build_config(p.values), resolve_urdf(p['urdf_path']), seed=p['seed'])
+        self.gate = StepGate(StepGateConfig(lockstep=p['lockstep'], timeout_s=p['command_timeout_s']))
+        self.diag = DiagnosticsReporter(self)
+        self.command, self.command_ns = off_command(8), None
+        self.running = self.finished = False
+        self.wall_start = 0.0
+        self.pub_clock = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
+        self.pub_joint = self.create_publisher(JointState, '/joint_states', STREAM_QOS)
+        self.pub_sea = self.create_publisher(SeaState, '/lopes/sea_state', STREAM_QOS)
+        self.pub_cuff = self.create_publisher(JointState, '/lopes/interaction_torques', STREAM_QOS)
+        self.pub_truth = self.create_publisher(JointState, '/sim/lopes/ground_truth', STREAM_QOS)
+        self.pub_wearer = self.create_publisher(JointState, '/sim/lopes/wearer_joint_states', STREAM_QOS)
+        self.create_subscription(ActuatorCommand, '/lopes/command', self._on_command, STREAM_QOS)
+        self.create_service(Trigger, '~/start', self._on_start)
+        period = self.sim.config.timestep_s * p['control_period_steps']
+        self.timer = self.create_timer(0.01 if p['lockstep'] else period, self._on_timer,
+                                       clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.pub_clock.publish(ClockMsg(clock=self._stamp()))
+        if not p['start_on_request']:
+            self._start()
+
+    def _check(self, v: Dict[str, Any]) -> Optional[str]:
+        try:
+            build_config(v)
+        except ValueError as err:
+            return str(err)
+        return None
+
+    def _apply(self, v: Dict[str, Any]) -> None:
+        self.sim.set_wearer(v['wearer.walking_speed_m_s'], v['wearer.weakness_left'], v['wearer.weakness_right'])
+        self.gate.config = StepGateConfig(lockstep=v['lockstep'], timeout_s=v['command_timeout_s'])
+
+    def _on_start(self, _request, response):
+        response.success, response.message = (not self.running), ('started' if not self.running else 'already running')
+        self._start()
+        return response
+
+    def _start(self) -> None:
+        if not self.running:
+            self.running, self.wall_start = True, time.monotonic()
+            self._publish_state()
+
+    def _on_command(self, msg: ActuatorCommand) -> None:
+        command, reason = parse_command(msg.name, msg.mode, msg.value, ACTUATED_JOINT_NAMES,
+                                        self.sim.velocity_limit_rad_s)
+        if reason:
+            self.diag.drop('command', reason)
+            return
+        if command.clamped:
+            self.diag.count('clamped_motor_velocity')
+        stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        self.command, self.command_ns = command, stamp
+        if self.gate.on_command(stamp, time.monotonic()) and self.params['lockstep']:
+            self._advance()
+
+    def _on_timer(self) -> None:
+        if not self.running or self.finished:
+            return
+        if self.params['lockstep']:
+            action = self.gate.poll(time.monotonic())
+            if action == 'resend':
+                self._publish_state()
+            elif action == 'miss':
+                self.diag.count('deadline_misses')
+                self._advance()
+            return
+        stale = self.gate.command_stale(self.command_ns, int(round(self.sim.state.time_s * 1e9)))
+        self.diag.set_safe_state('command stream stale: MODE_OFF (zero spring torque)' if stale else '')
+        self._advance(safe=stale)
+
+    def _advance(self, safe: bool = False) -> None:
+        self.sim.step(off_command(8) if safe else self.command, self.params['control_period_steps'])
+        if self.sim.state.saturated_ticks:
+            self.diag.count('clamped_motor_torque', self.sim.state.saturated_ticks)
+        end = self.params['end_time_s']
+        if end > 0 and self.sim.state.time_s >= end - 1e-9:
+            self.finished = True
+            self._publish_state(expect=False)
+            self._report()
+            self.diag.publish()
+            self.get_logger().info(f"finished at {self.sim.state.time_s:.3f} s simulated, real-time factor "
+                                   f"{self.diag.values['real_time_factor']}, "
+                                   f"{self.diag.counters['deadline_misses']} deadline misses")
+            return
+        self._publish_state()
+
+    def _report(self) -> None:
+        wall, t = time.monotonic() - self.wall_start, self.sim.state.time_s
+        v = self.diag.values
+        v['real_time_factor'] = f'{t / wall:.4f}' if wall > 0 else 'nan'
+        v['sim_time_s'], v['finished'] = f'{t:.3f}', 'true' if self.finished else 'false'
+        v['late_commands'] = str(self.gate.late_commands)
+        self.diag.counters.setdefault('deadline_misses', 0)
+        latency = self.gate.latency_percentiles_ms()
+        if latency:
+            v['latency_median_ms'], v['latency_p99_ms'] = f'{latency[0]:.4f}', f'{latency[1]:.4f}'
+
+    def _stamp(self):
+        return Time(nanoseconds=int(round(self.sim.state.time_s * 1e9))).to_msg()
+
+    def _publish_state(self, expect: bool = True) -> None:
+        s, stamp = self.sim.state, self._stamp()
+        self.pub_clock.publish(ClockMsg(clock=stamp))
+        sea = SeaState(name=list(ACTUATED_JOINT_NAMES), motor_angle_rad=s.motor_angle_rad.tolist(),
+                       motor_velocity_rad_s=s.motor_velocity_rad_s.tolist(),
+                       spring_deflection_rad=s.spring_deflection_rad.tolist(),
+                       spring_torque_nm=s.spring_torque_nm.tolist(), motor_torque_nm=s.motor_torque_nm.tolist(),
+                       motor_velocity_ref_rad_s=s.motor_velocity_ref_rad_s.tolist())
+        cuff = JointState(name=list(LEG_JOINT_NAMES), effort=s.cuff_torque_nm.tolist())
+        truth = JointState(name=list(LEG_JOINT_NAMES) + ['gait_phase'],
+                           position=s.desired_position_rad.tolist() + [s.gait_phase_rad],
+                           velocity=s.desired_velocity_rad_s.tolist() + [s.gait_frequency_rad_s],
+                           effort=s.voluntary_torque_nm.tolist() + [0.0])
+        wearer = JointState(name=[wearer_joint(j) for j in LEG_JOINT_NAMES],
+                            position=s.wearer_position_rad.tolist(), velocity=s.wearer_velocity_rad_s.tolist())
+        for msg, pub in ((sea, self.pub_sea), (cuff, self.pub_cuff), (truth, self.pub_truth),
+                         (wearer, self.pub_wearer)):
+            msg.header.stamp = stamp
+            pub.publish(msg)
+        js = JointState(name=list(EXO_JOINT_NAMES), position=s.joint_position.tolist(),
+                        velocity=s.joint_velocity.tolist(), effort=s.joint_effort.tolist())
+        js.header.stamp = stamp
+        self.pub_joint.publish(js)
+        if expect:
+            self.gate.expect(stamp_to_ns(stamp.sec, stamp.nanosec), time.monotonic())
+        if int(round(s.time_s * 1000)) % 1000 == 0:
+            self._report()
+
+
+def main(args=None) -> int:
+    return spin(LopesSimNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

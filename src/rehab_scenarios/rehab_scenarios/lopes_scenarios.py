@@ -28,7 +28,8 @@ def _impedance(name: str, stiffness: float, text: str) -> Scenario:
                     'the exoskeleton legs alone (wearer off, v = 0): reference step of 0.05 rad.',
         nodes=(NodeLaunch('rehab_sim', 'lopes_sim', 'lopes_sim', {'wearer.enabled': False,
                                                                     'sea.viscous_friction_nms_rad': 0.0}),
-               NodeLaunch('rehab_control', 'sea_torque_controller', 'sea_torque_controller', NO_OUTER_INTEGRATOR),
+               NodeLaunch('rehab_control', 'sea_torque_controller', 'sea_torque_controller', {
+                   **NO_OUTER_INTEGRATOR, 'max_stiffness_nm_rad': max(155.0, stiffness)}),
                NodeLaunch('rehab_control', 'joint_impedance', 'joint_impedance', {
                    **NO_OUTER_INTEGRATOR, 'mode': 'impedance', 'stiffness_nm_rad': stiffness,
                    'allow_non_passive': True, 'trajectory.kind': 'step', 'trajectory.amplitude_rad': 0.05,

@@ -13,8 +13,10 @@ from rehab_msgs.msg import KneeAssistanceTerms, KneeGroundTruth, OscillatorState
 from rehab_session.core.bag_writer import BagWriter, BagWriterConfig, TopicSpec
 from rehab_session.core.msgdefs import build_definition
 
-TYPES = {'/joint_states': 'sensor_msgs/msg/JointState', '/knee/interaction_force': 'geometry_msgs/msg/WrenchStamped',
-         '/sim/knee/ground_truth': 'rehab_msgs/msg/KneeGroundTruth', '/oscillator/state': 'rehab_msgs/msg/OscillatorState',
+TYPES = {'/joint_states': 'sensor_msgs/msg/JointState',
+         '/knee/interaction_force': 'geometry_msgs/msg/WrenchStamped',
+         '/sim/knee/ground_truth': 'rehab_msgs/msg/KneeGroundTruth',
+         '/oscillator/state': 'rehab_msgs/msg/OscillatorState',
          '/knee_assistance/terms': 'rehab_msgs/msg/KneeAssistanceTerms',
          '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
 FREQ = 0.6 * 2 * math.pi
@@ -29,7 +31,7 @@ def _stamp(msg, t_ns):
 def knee_messages(n: int, period_ns: int = 1_000_000, gap_at: int = -1):
     """Yield (topic, t_ns, cdr) of an n-sample knee session: 1 kHz streams, 1 Hz diagnostics."""
     for i in range(n):
-        if gap_at <= i < gap_at + 20:  # a 20-sample hole
+        if 0 <= gap_at <= i < gap_at + 20:  # a 20-sample hole
             continue
         t_ns = i * period_ns
         t = t_ns * 1e-9

@@ -1,8 +1,8 @@
 """scripts/analyze on synthetic knee bags: summary, gaps, metrics, plots, CSV, fast path == full decode, bad input."""
 import json
+from pathlib import Path
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,9 +12,9 @@ from session_synth import TYPES, write_knee_bag  # noqa: E402
 
 from rehab_session.analysis.columns import ColumnReader  # noqa: E402
 from rehab_session.analysis.doctor import doctor  # noqa: E402
+from rehab_session.cli.analyze import main  # noqa: E402
 from rehab_session.core.bag_reader import BagReader  # noqa: E402
 from rehab_session.core.bag_writer import BagWriter, BagWriterConfig, TopicSpec  # noqa: E402
-from rehab_session.cli.analyze import main  # noqa: E402
 
 N = 3000
 
@@ -29,7 +29,8 @@ def test_summary_plots_csv(bag, tmp_path, capsys):
     s = json.loads((tmp_path / 'o' / 'summary.json').read_text())
     js = s['topics']['/joint_states']
     assert js['count'] == N - 20 and js['rate_hz'] == pytest.approx((N - 21) / ((N - 1) * 1e-3))
-    assert js['gaps'] == 1 and js['largest_gaps'][0] == {'start_s': pytest.approx(1.499), 'length_s': pytest.approx(0.021)}
+    assert js['gaps'] == 1
+    assert js['largest_gaps'][0] == {'start_s': pytest.approx(1.499), 'length_s': pytest.approx(0.021)}
     assert s['topics']['/diagnostics']['count'] == 3 and s['duration_s'] == pytest.approx((N - 1) * 1e-3)
     m = s['knee_assist_metrics']
     assert m['oscillator_final_frequency_rad_s'] == pytest.approx(0.6 * 2 * np.pi, rel=0.1)
@@ -59,6 +60,7 @@ def test_fast_path_equals_full_decode(bag):
 def test_variable_layout_uses_slow_path(tmp_path):
     from rclpy.serialization import serialize_message
     from sensor_msgs.msg import JointState
+
     from rehab_session.core.msgdefs import build_definition
     w = BagWriter(tmp_path / 'b', BagWriterConfig())
     tid = w.add_topic(TopicSpec('/joint_states', TYPES['/joint_states'], build_definition(TYPES['/joint_states'])))

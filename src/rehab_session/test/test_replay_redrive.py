@@ -3,9 +3,9 @@
 Two runs with the same parameters give byte-identical /oscillator/state streams; a different epsilon
 gives a different one. Also: plain timed replay with /clock, pause/resume, offset/duration window.
 """
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
 
 import pytest
 
@@ -78,15 +78,16 @@ def test_redrive_is_deterministic_and_sensitive(source_bag, tmp_path):
 def test_timed_replay_clock_pause_window(source_bag, tmp_path):
     domain = isolated_domain()
     procs, probe = NodeProcesses(domain, tmp_path), Probe(domain, 'replay_probe')
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import JointState
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
     deep = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE)  # the probe must not lose any
     got, clock = [], []
     try:
         probe.node.create_subscription(JointState, '/joint_states', lambda m: got.append(
             (m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, time.monotonic())), deep)
-        probe.node.create_subscription(Clock, '/clock', lambda m: clock.append(m.clock.sec * 10**9 + m.clock.nanosec), deep)
+        probe.node.create_subscription(Clock, '/clock', lambda m: clock.append(
+            m.clock.sec * 10**9 + m.clock.nanosec), deep)
         procs.start('rehab_session', 'bag_replay', {
             'bag': str(source_bag), 'rate': 2.0, 'publish_clock': True, 'start_offset_s': 0.2,
             'duration_s': 1.0, 'start_paused': True})

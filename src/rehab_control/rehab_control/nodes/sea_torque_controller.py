@@ -50,6 +50,8 @@ PARAMETERS = (
     ParamSpec('plant.motor_inertia_kg_m2', 0.13, 'J_A of eq. (2.3), Table A.2 [kg*m^2]', 1e-4, 10.0, read_only=True),
     ParamSpec('plant.friction_nm_s_rad', 0.0, 'motor friction v assumed by the check (0 = worst) [N*m*s/rad]',
               0.0, 100.0),
+    ParamSpec('max_stiffness_nm_rad', 155.0, 'impedance P clamp, hip/knee (= K, LOPES-6; others scaled) '
+              '[N*m/rad]', 0.0, 2000.0, read_only=True),
     ParamSpec('allow_non_passive', False, 'accept non-passive gains (logged override, thesis §2.5) [-]'),
     ParamSpec('torque_ref_limit_nm', 40.0, '|tau_L,ref| clamp, rotary joints (assumed) [N*m]', 0.1, 200.0,
               read_only=True),
@@ -76,6 +78,7 @@ def controller_config(v: Dict[str, Any]):
         p_o_rad_s_per_nm=(v['gains.p_o'] * s,) * 2 + (v['gains.p_o'],) * 6,
         i_o_rad_s_per_nm_s=(v['gains.i_o'] * s,) * 2 + (v['gains.i_o'],) * 6,
         d_o_rad_per_nm=(v['gains.d_o'] * s,) * 2 + (v['gains.d_o'],) * 6, d_filter_s=v['gains.t_s'],
+        max_stiffness_nm_per_rad=tuple(v['max_stiffness_nm_rad'] / 155.0 * x for x in base.max_stiffness_nm_per_rad),
         torque_ref_limit_nm=tuple(t_scale * x for x in base.torque_ref_limit_nm),
         motor_velocity_limit_rad_s=tuple(w_scale * x for x in base.motor_velocity_limit_rad_s))
 

@@ -11,10 +11,10 @@ have no length. Pure: no ROS imports.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 import re
 import struct
-from dataclasses import dataclass
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Tuple
 
 SEPARATOR = '=' * 80
 PRIM = {  # ros2msg primitive -> (size in bytes, numpy dtype)

@@ -10,15 +10,15 @@ Files without a summary (e.g. cut short) are read entirely through the slow path
 """
 from __future__ import annotations
 
-import mmap
-import struct
 from dataclasses import dataclass, field
+import mmap
 from pathlib import Path
+import struct
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
-import numpy as np
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+import numpy as np
 
 from rehab_session.analysis.cdr_layout import Layout, LayoutError, message_layout
 from rehab_session.core.bag_reader import BagError, BagReader

@@ -11,8 +11,8 @@ that channel with that log time, and the Statistics record matches the counted m
 """
 from __future__ import annotations
 
-import struct
 from pathlib import Path
+import struct
 from typing import Dict, List
 
 from mcap.reader import make_reader
@@ -69,7 +69,8 @@ def doctor(path: Path) -> List[str]:
             for i in range(n // 16):
                 t, o = struct.unpack_from('<QQ', data, off + 15 + 16 * i)
                 if chunk_msgs.get(o) != (cid, t):
-                    problems.append(f'chunk at {ci.chunk_start_offset}: index entry ({t}, {o}) does not match a message')
+                    problems.append(f'chunk at {ci.chunk_start_offset}: index entry ({t}, {o}) '
+                                    'does not match a message')
                     break
     if summary.statistics is not None:
         if summary.statistics.message_count != sum(counts.values()):

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import re
 from pathlib import Path
+import re
 from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
@@ -169,7 +169,7 @@ class SessionAnalysis:
         if joint in first:
             return first.index(joint)
         if not names:
-            raise KeyError(f'no joint positions in /joint_states')
+            raise KeyError('no joint positions in /joint_states')
         raise KeyError(f'joint {joint!r} not in /joint_states names {first}')
 
     def _first_joint_names(self) -> List[str]:

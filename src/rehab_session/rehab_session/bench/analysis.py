@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 import shutil
 import struct
 import sys
 import tempfile
 import time
-from pathlib import Path
 from typing import List, Optional
 
 

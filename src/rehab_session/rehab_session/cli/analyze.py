@@ -8,15 +8,16 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
 from typing import List, Optional
 
 from rehab_session.core.bag_reader import BagError
 
 
 def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
+    """Command-line options."""
     p = argparse.ArgumentParser(prog='scripts/analyze', description=__doc__.split('\n\n')[0])
     p.add_argument('bag', type=Path, help='bag folder (metadata.yaml + *.mcap)')
     p.add_argument('--out', type=Path, help='output folder (default: BAG/../analysis)')

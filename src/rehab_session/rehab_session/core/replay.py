@@ -8,8 +8,8 @@ wait timed out), so the re-driven outputs do not depend on machine speed.
 """
 from __future__ import annotations
 
-import struct
 from dataclasses import dataclass
+import struct
 from typing import Iterable, Iterator, Optional, Tuple
 
 Item = Tuple[str, int, bytes]  # (topic, log time ns, CDR bytes)

@@ -9,8 +9,8 @@ re-driven output is the same on every run. Diagnostics: published, redrive_timeo
 """
 from __future__ import annotations
 
-import time
 from pathlib import Path
+import time
 from typing import Any, Dict, Optional
 
 from rclpy.clock import Clock, ClockType
@@ -25,8 +25,7 @@ from rehab_common.ros.params import ParameterTable, ParamSpec
 from rehab_common.ros.qos import CLOCK_QOS, STREAM_QOS
 from rehab_session.core.bag_reader import BagError, BagReader
 from rehab_session.core.recorder import TopicFilter
-from rehab_session.core.replay import (Pacer, ReplayConfig, clock_cdr, header_stamp_ns, in_window,
-                                       window)
+from rehab_session.core.replay import Pacer, ReplayConfig, clock_cdr, header_stamp_ns, in_window, window
 from rehab_session.ros_util import get_message_class
 
 PARAMETERS = (

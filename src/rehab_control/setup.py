@@ -24,5 +24,6 @@ setup(
         'knee_assistance = rehab_control.nodes.knee_assistance:main',
         'sea_torque_controller = rehab_control.nodes.sea_torque_controller:main',
         'joint_impedance = rehab_control.nodes.joint_impedance:main',
+        'vmc = rehab_control.nodes.vmc:main',
     ]},
 )

@@ -2,6 +2,7 @@
 import math
 
 import pytest
+
 from rehab_common.core.boundary import JointSampleMapper, first_non_finite, stamp_to_ns
 
 

@@ -1,5 +1,6 @@
 """TickSync: exact pairing waits for in-flight inputs; stale and superseded inputs resolve at once."""
 import pytest
+
 from rehab_common.core.tick_sync import TickSync
 
 MS = 1_000_000

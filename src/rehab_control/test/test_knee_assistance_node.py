@@ -1,11 +1,12 @@
 """knee_assistance as a real process: modes, gain refusal, stale inputs, bad input."""
-import pytest
 from geometry_msgs.msg import WrenchStamped
+import pytest
 from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+
 from rehab_common.ros.qos import STREAM_QOS
 from rehab_common.testing.ros_graph import NodeProcesses, Probe, isolated_domain
 from rehab_msgs.msg import ActuatorCommand, KneeAssistanceTerms
-from sensor_msgs.msg import JointState
 
 
 @pytest.fixture

@@ -8,8 +8,12 @@ import pytest
 
 from rehab_control.core.knee_assistance import KneeAssistance
 from rehab_control.core.knee_assistance_config import KneeAssistanceConfig
-from rehab_control.core.knee_compensation import (augmentation_torque_nm, estimated_total_torque_nm,
-                                                  friction_compensation_nm, low_pass_coefficients)
+from rehab_control.core.knee_compensation import (
+    augmentation_torque_nm,
+    estimated_total_torque_nm,
+    friction_compensation_nm,
+    low_pass_coefficients,
+)
 
 DT = 0.001
 

@@ -10,10 +10,17 @@ import pytest
 
 from rehab_control.core.passivity_formulas import coefficients_2_10
 from rehab_control.core.sea_bandwidth import force_bandwidth, force_gain, force_phase_deg
-from rehab_control.core.sea_linear import (CascadeGains, SeaPlant, bandwidth_bounds,
-                                           cartesian_bandwidth_hz, display_stiffness_2_17,
-                                           impedance_2_9, impedance_2_12, impedance_tf,
-                                           stiffness_gain_for_display_2_17)
+from rehab_control.core.sea_linear import (
+    CascadeGains,
+    SeaPlant,
+    bandwidth_bounds,
+    cartesian_bandwidth_hz,
+    display_stiffness_2_17,
+    impedance_2_9,
+    impedance_2_12,
+    impedance_tf,
+    stiffness_gain_for_display_2_17,
+)
 
 _spec = importlib.util.spec_from_file_location(
     "passivity_helpers", pathlib.Path(__file__).with_name("passivity_helpers.py"))

@@ -8,9 +8,14 @@ import pytest
 
 from rehab_control.core import exact_poly as ep
 from rehab_control.core.passivity import exact_stiffness_bound, validate_gains
-from rehab_control.core.passivity_formulas import (coefficients_2_10, coefficients_2_20,
-                                                   hurwitz_2_18, simple_rules_2_11,
-                                                   stiffness_bound_2_21, sufficient_passive_2_10)
+from rehab_control.core.passivity_formulas import (
+    coefficients_2_10,
+    coefficients_2_20,
+    hurwitz_2_18,
+    simple_rules_2_11,
+    stiffness_bound_2_21,
+    sufficient_passive_2_10,
+)
 from rehab_control.core.sea_linear import CascadeGains, SeaPlant, characteristic_polynomial
 
 _spec = importlib.util.spec_from_file_location(

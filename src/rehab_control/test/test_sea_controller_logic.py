@@ -7,8 +7,7 @@ import pytest
 from scipy import signal
 
 from rehab_control.core.frequency_response import bandwidth_from_frf, estimate_frf, multisine
-from rehab_control.core.sea_controller import (
-    SeaControllerConfig, SeaMode, SeaTorqueController, lopes_controller_config)
+from rehab_control.core.sea_controller import SeaControllerConfig, SeaMode, SeaTorqueController, lopes_controller_config
 from rehab_control.core.sea_impedance import displayed_stiffness, stiffness_gain_for_display
 
 Z = np.zeros(2)
@@ -160,5 +159,6 @@ def test_frf_estimate_and_bandwidth_of_a_known_filter():
 def test_core_imports_without_rclpy(monkeypatch):
     monkeypatch.setitem(sys.modules, "rclpy", None)
     import importlib
+
     import rehab_control.core.sea_controller as mod
     importlib.reload(mod)

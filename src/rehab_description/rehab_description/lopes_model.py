@@ -15,7 +15,11 @@ import pinocchio as pin
 
 from rehab_description import urdf_path as _default_urdf_path
 from rehab_description.core.cartesian_limits import (
-    CartesianBounds, cartesian_bounds, cartesian_mass, cartesian_stiffness)
+    CartesianBounds,
+    cartesian_bounds,
+    cartesian_mass,
+    cartesian_stiffness,
+)
 
 __all__ = ['LOPES_JOINT_NAMES', 'LopesModel', 'SIDES']
 

@@ -1,7 +1,7 @@
 """The one LOPES URDF loads in Pinocchio and MuJoCo and both models agree (issue 4)."""
+from pathlib import Path
 import re
 import sys
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -101,6 +101,7 @@ def test_model_wrapper_imports_without_ros():
     sys.modules['rclpy'] = None
     try:
         import importlib
+
         import rehab_description.core.cartesian_limits as cl
         import rehab_description.lopes_model as lm
         importlib.reload(cl)

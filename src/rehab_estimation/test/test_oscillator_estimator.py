@@ -6,8 +6,7 @@ import sys
 
 import pytest
 
-from rehab_estimation.core.movement_estimator import (
-    MovementEstimate, MovementEstimator, MovementEstimatorConfig)
+from rehab_estimation.core.movement_estimator import MovementEstimate, MovementEstimator, MovementEstimatorConfig
 
 DT = 0.001  # control period (s), the node's 1 kHz joint-state rate
 

@@ -4,8 +4,7 @@ import math
 
 import pytest
 
-from rehab_estimation.core.hopf_oscillator import (
-    AdaptiveHopfOscillator, HopfOscillatorConfig, hopf_derivatives)
+from rehab_estimation.core.hopf_oscillator import AdaptiveHopfOscillator, HopfOscillatorConfig, hopf_derivatives
 
 
 def converge_time(osc, forcing, target, tol, dt, t_max, hold_s=30.0):

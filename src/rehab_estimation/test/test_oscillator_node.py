@@ -3,10 +3,11 @@ import math
 
 import pytest
 from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+
 from rehab_common.ros.qos import STREAM_QOS
 from rehab_common.testing.ros_graph import NodeProcesses, Probe, isolated_domain
 from rehab_msgs.msg import OscillatorState
-from sensor_msgs.msg import JointState
 
 
 @pytest.fixture

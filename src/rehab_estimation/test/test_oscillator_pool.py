@@ -4,8 +4,7 @@ import math
 
 import pytest
 
-from rehab_estimation.core.oscillator_pool import (
-    AdaptiveOscillatorPool, OscillatorPoolConfig, hopf_phase)
+from rehab_estimation.core.oscillator_pool import AdaptiveOscillatorPool, OscillatorPoolConfig, hopf_phase
 
 
 def teach(t):

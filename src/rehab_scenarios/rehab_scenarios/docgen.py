@@ -6,14 +6,15 @@
 from __future__ import annotations
 
 import importlib
+from pathlib import Path
 import re
 import sys
-from pathlib import Path
 
 BLOCK = re.compile(r'(<!-- params:(\w+)/(\w+) -->\n)(.*?)(<!-- /params -->)', re.S)
 
 
 def table(package: str, executable: str) -> str:
+    """Markdown table of one node's PARAMETERS."""
     specs = importlib.import_module(f'{package}.nodes.{executable}').PARAMETERS
     rows = ['| parameter | default | range | live | description |', '|---|---|---|---|---|']
     for s in specs:
@@ -23,10 +24,12 @@ def table(package: str, executable: str) -> str:
 
 
 def render(text: str) -> str:
+    """The page with every parameter block regenerated."""
     return BLOCK.sub(lambda m: m.group(1) + table(m.group(2), m.group(3)) + m.group(5), text)
 
 
 def main() -> int:
+    """Entry point (`ros2 run` executable)."""
     path = Path(__file__).resolve().parents[3] / 'docs' / 'interfaces.md'
     path.write_text(render(path.read_text()))
     return 0

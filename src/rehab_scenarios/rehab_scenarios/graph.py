@@ -4,9 +4,9 @@ from __future__ import annotations
 import time
 from typing import Iterable, Set
 
+from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
 from rclpy.node import Node
-from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import Trigger
 
 from rehab_common.ros.qos import DIAGNOSTICS_QOS
@@ -31,11 +31,13 @@ class GraphWatcher(Node):
                 self.sim_finished = values.get('finished') == 'true'
 
     def spin_for(self, seconds: float) -> None:
+        """Spin this node for `seconds` of wall time."""
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             rclpy.spin_once(self, timeout_sec=min(0.05, max(0.0, end - time.monotonic())))
 
     def node_names(self) -> Set[str]:
+        """Names of the nodes in the graph."""
         return set(self.get_node_names())
 
     def recorder_missing(self, recorder: str, producers: Iterable[str]) -> Set[str]:

@@ -49,8 +49,8 @@ def read_knee_series(bag_dir: Path, joint: str = 'knee') -> tuple:
                 diagnostics[status.name] = {kv.key: kv.value for kv in status.values}
     a = {k: np.asarray(v, dtype=float) for k, v in cols.items()}
     e = np.zeros(0)
-    t_state, angle = _dedup(a.get('t_state', e), a.get('angle', e))
-    t_force, force = _dedup(a.get('t_force', e), a.get('force', e))
+    t_state, angle = dedup_stamps(a.get('t_state', e), a.get('angle', e))
+    t_force, force = dedup_stamps(a.get('t_force', e), a.get('force', e))
     force_at_state = np.interp(t_state, t_force, force) if len(t_force) else np.zeros_like(t_state)
     series = KneeSeries(
         t_state=t_state, angle_rad=angle, force_n=force_at_state,
@@ -63,7 +63,7 @@ def read_knee_series(bag_dir: Path, joint: str = 'knee') -> tuple:
     return series, diagnostics
 
 
-def _dedup(t: np.ndarray, v: np.ndarray) -> tuple:
+def dedup_stamps(t: np.ndarray, v: np.ndarray) -> tuple:
     """Drop repeated stamps (the simulator re-sends its first state until a controller answers)."""
     if not len(t):
         return t, v

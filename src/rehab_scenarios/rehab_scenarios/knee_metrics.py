@@ -36,6 +36,7 @@ class KneeSeries:
 
 
 def rms(values: np.ndarray) -> Optional[float]:
+    """Root mean square, or None for no samples."""
     return float(np.sqrt(np.mean(np.square(values)))) if len(values) else None
 
 

@@ -10,7 +10,8 @@ import numpy as np
 from rehab_session.core.bag_reader import BagReader
 
 APPLIED = '/sea_torque_controller/applied_reference'
-TOPICS = ('/joint_states', '/lopes/sea_state', APPLIED, '/diagnostics')
+CUFF = '/lopes/interaction_torques'
+TOPICS = ('/joint_states', '/lopes/sea_state', APPLIED, CUFF, '/diagnostics')
 
 
 def _stamp_ns(msg) -> int:
@@ -20,11 +21,13 @@ def _stamp_ns(msg) -> int:
 def read_lopes_series(bag_dir: Path, joints: Sequence[str]) -> Tuple[Dict[str, Tuple[np.ndarray, np.ndarray]],
                                                                      Dict[str, Dict[str, str]]]:
     """{series: (t_s, values[N, len(joints)])} for 'angle', 'spring_torque', 'torque_ref', 'angle_ref',
-    deduplicated by stamp, and {diagnostic status name: last key/values}."""
+    'stiffness' (applied P) and 'cuff_torque' (leg joints only), deduplicated by stamp, and
+    {diagnostic status name: last key/values}."""
     rows: Dict[str, Dict[int, List[float]]] = defaultdict(dict)
     diagnostics: Dict[str, Dict[str, str]] = {}
     fields = {'/joint_states': (('angle', 'position'),), '/lopes/sea_state': (('spring_torque', 'spring_torque_nm'),),
-              APPLIED: (('torque_ref', 'torque_nm'), ('angle_ref', 'angle_ref_rad'))}
+              APPLIED: (('torque_ref', 'torque_nm'), ('angle_ref', 'angle_ref_rad'), ('stiffness', 'stiffness_nm_rad')),
+              CUFF: (('cuff_torque', 'effort'),)}
     for item in BagReader(Path(bag_dir)).messages(TOPICS):
         m = item.message
         if item.topic == '/diagnostics':

@@ -2,10 +2,10 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 import signal
 import subprocess
 import time
-from pathlib import Path
 from typing import Any, Dict, List, Optional
 
 import yaml
@@ -44,6 +44,7 @@ class NodeProcess:
         log.close()
 
     def alive(self) -> bool:
+        """True while the process runs."""
         return self.process is not None and self.process.poll() is None
 
     def interrupt(self) -> None:
@@ -62,6 +63,7 @@ class NodeProcess:
             return self.process.wait()
 
     def log_tail(self, lines: int = 15) -> str:
+        """The last lines of the node's log."""
         try:
             return '\n'.join(self.log_path.read_text(errors='replace').splitlines()[-lines:])
         except OSError:

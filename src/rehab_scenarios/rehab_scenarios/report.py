@@ -2,8 +2,8 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
+import sys
 from typing import Dict, Optional
 
 from rehab_scenarios.lopes_report import LOPES_ANALYSES
@@ -17,6 +17,7 @@ HEADLINE = ('oscillator_final_frequency_rad_s', 'oscillator_convergence_time_s',
 
 
 def knee_assist_report(bag: Path, plots: Path, wall_s: float) -> Dict[str, Optional[float]]:
+    """Metrics and plots of a knee_assist bag."""
     from rehab_scenarios.knee_bag import read_knee_series
     from rehab_scenarios.knee_metrics import knee_metrics
     from rehab_scenarios.knee_plots import plot_knee_session

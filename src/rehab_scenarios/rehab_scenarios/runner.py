@@ -10,10 +10,10 @@ import argparse
 import datetime as dt
 import json
 import os
+from pathlib import Path
 import subprocess
 import sys
 import time
-from pathlib import Path
 from typing import Any, Dict, List, Optional
 
 import rclpy
@@ -28,6 +28,7 @@ READY_TIMEOUT_S = 60.0
 
 
 def git_commit(root: Path) -> str:
+    """The commit of the checkout at `root`, or "unknown"."""
     try:
         return subprocess.run(['git', '-C', str(root), 'rev-parse', 'HEAD'], capture_output=True,
                               text=True, timeout=5).stdout.strip() or 'unknown'
@@ -36,6 +37,7 @@ def git_commit(root: Path) -> str:
 
 
 def default_out_dir(name: str) -> Path:
+    """bags/NAME-DATE-TIME under the project root."""
     root = Path(os.environ.get('REHAB_ROOT', Path.cwd()))
     stamp = dt.datetime.now().strftime('%Y%m%d-%H%M%S')
     return root / 'bags' / f'{name}-{stamp}'
@@ -128,6 +130,7 @@ class ScenarioRun:
 
 
 def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
+    """The command line of scripts/scenario."""
     parser = argparse.ArgumentParser(prog='scripts/scenario', description=__doc__.split('\n\n')[0])
     parser.add_argument('name', help=f"scenario: {', '.join(SCENARIOS)}")
     parser.add_argument('--duration', type=float, help='simulated seconds (default: the scenario\'s)')
@@ -138,6 +141,7 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
+    """Entry point (`ros2 run` executable)."""
     args = parse_args(argv)
     scenario = SCENARIOS.get(args.name)
     if scenario is None:

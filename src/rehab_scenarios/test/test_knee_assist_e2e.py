@@ -6,10 +6,11 @@ metrics (all but the wall-clock ones).
 """
 import json
 import os
-import subprocess
 from pathlib import Path
+import subprocess
 
 import pytest
+
 from rehab_common.testing.ros_graph import isolated_domain
 from rehab_session.core.bag_reader import BagReader
 

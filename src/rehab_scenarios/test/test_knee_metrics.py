@@ -3,6 +3,7 @@ import math
 
 import numpy as np
 import pytest
+
 from rehab_scenarios.knee_metrics import KneeSeries, convergence_time, knee_metrics
 
 

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from rehab_scenarios.lopes_metrics import bandwidth_metrics, envelope_metrics, torque_metrics
+from rehab_scenarios.lopes_plots import plot_bandwidth, plot_impedance, plot_zero_torque
 from rehab_scenarios.lopes_report import LOPES_ANALYSES
 from rehab_scenarios.lopes_scenarios import LOPES_SCENARIOS, MULTISINE
 
@@ -16,7 +17,7 @@ def test_scenarios_registered_with_analyses():
     assert all(s.duration_s <= 4.0 for s in LOPES_SCENARIOS)   # RTF ~0.25 here
 
 
-def test_bandwidth_metrics_of_a_known_second_order_response():
+def test_bandwidth_metrics_of_a_known_second_order_response(tmp_path):
     # H(s) = w0^2 / (s^2 + 2 z w0 s + w0^2), z = 1/sqrt(2): |H| = -3 dB exactly at w0, phase -90 deg
     f0, dt = 14.0, 1e-3
     freqs = np.arange(1.0, 31.0)
@@ -28,9 +29,10 @@ def test_bandwidth_metrics_of_a_known_second_order_response():
     m = bandwidth_metrics(t, u, y, freqs, MULTISINE['period_s'], 1.0)
     assert m['bandwidth_hz'] == pytest.approx(f0, abs=0.2) and m['phase_at_bandwidth_deg'] == pytest.approx(-90, abs=3)
     assert m['frf_periods'] == 2
+    assert plot_bandwidth(m, tmp_path).stat().st_size > 0
 
 
-def test_torque_and_envelope_metrics():
+def test_torque_and_envelope_metrics(tmp_path):
     tau = np.column_stack([np.full(100, -2.0), np.linspace(0, 1, 100)])
     m = torque_metrics(['a', 'b'], tau)
     assert m['interaction_torque_peak_nm.a'] == 2.0 and m['interaction_torque_rms_nm.a'] == 2.0
@@ -38,3 +40,9 @@ def test_torque_and_envelope_metrics():
     for rate, grows in ((-1.5, False), (1.0, True)):
         e = envelope_metrics(t, 0.05 * np.exp(rate * t) * np.sin(2 * np.pi * 4 * t), 0.5)
         assert e['oscillation_grows'] is grows and e['oscillation_growth_rate_1_s'] == pytest.approx(rate, abs=0.3)
+        assert e['oscillation_envelope_ratio'] == pytest.approx(
+            e['oscillation_peak_late_rad'] / e['oscillation_peak_first_rad'])
+    assert torque_metrics(['p'], tau[:, :1], 'pelvis_spring_force', 'n')['pelvis_spring_force_peak_n.p'] == 2.0
+    q = 0.05 * np.sin(2 * np.pi * 4 * t)
+    assert plot_impedance(t, q, 0 * q, 'knee', 213.0, 193.75, tmp_path).name == 'impedance_above.png'
+    assert plot_zero_torque(t[:100], tau, ['a', 'b'], tmp_path, t[:100], tau).is_file()

@@ -1,9 +1,9 @@
 """Ctrl-C on `scripts/scenario` stops every node and still leaves a readable bag; bad --set is refused."""
 import os
+from pathlib import Path
 import signal
 import subprocess
 import time
-from pathlib import Path
 
 from rehab_common.testing.ros_graph import isolated_domain
 
@@ -32,8 +32,9 @@ def test_interrupted_run_leaves_a_readable_bag(tmp_path):
 
 
 def test_a_bad_override_is_refused_before_anything_starts(tmp_path):
-    result = subprocess.run([str(ROOT / 'scripts' / 'scenario'), 'knee_assist', '--set', 'knee_assistance:assist_gain=2',
-                             '--out', str(tmp_path / 'x')], capture_output=True, text=True, timeout=120)
+    result = subprocess.run([str(ROOT / 'scripts' / 'scenario'), 'knee_assist',
+                             '--set', 'knee_assistance:assist_gain=2', '--out', str(tmp_path / 'x')],
+                            capture_output=True, text=True, timeout=120)
     assert result.returncode == 2
     assert 'assist_gain' in result.stderr and 'Traceback' not in result.stderr
     assert not (tmp_path / 'x').exists()

@@ -1,5 +1,6 @@
 """--set parsing: typed by the node's parameter table, refused with a reason when wrong."""
 import pytest
+
 from rehab_scenarios.overrides import OverrideError, merged_parameters, parse_overrides, parse_value
 from rehab_scenarios.scenarios import KNEE_ASSIST
 
@@ -10,7 +11,8 @@ def test_public_parameter_names_of_knee_assist_are_accepted_and_typed():
              'adaptive_oscillator:initial_frequency_rad_s=7', 'adaptive_oscillator:epsilon=1',
              'knee_assistance:mode=transparent', 'knee_assistance:assist_gain=0.3']
     params = merged_parameters(KNEE_ASSIST, parse_overrides(items, KNEE_ASSIST))
-    assert params['knee_sim']['human.frequency_hz'] == 1.0 and isinstance(params['knee_sim']['human.frequency_hz'], float)
+    frequency = params['knee_sim']['human.frequency_hz']
+    assert frequency == 1.0 and isinstance(frequency, float)
     assert params['knee_assistance']['mode'] == 'transparent'
     assert params['adaptive_oscillator']['epsilon'] == 1.0
     assert params['knee_sim']['lockstep'] is True        # scenario defaults survive

@@ -12,5 +12,5 @@ session_recorder:
     split_max_duration_s: 0.0 # s, 0 = never
     chunk_size_bytes: 1048576
     discovery_period_s: 0.2
-    queue_depth: 1000
+    queue_depth: 5000
     poll_period_s: 0.01       # s (wall clock)

@@ -3,10 +3,11 @@ import math
 import subprocess
 
 import pytest
-from rehab_common.testing.ros_graph import NodeProcesses, Probe, executable, isolated_domain
-from rehab_common.ros.qos import STREAM_QOS
-from rehab_msgs.msg import ActuatorCommand
 from sensor_msgs.msg import JointState
+
+from rehab_common.ros.qos import STREAM_QOS
+from rehab_common.testing.ros_graph import NodeProcesses, Probe, executable, isolated_domain
+from rehab_msgs.msg import ActuatorCommand
 
 
 @pytest.fixture

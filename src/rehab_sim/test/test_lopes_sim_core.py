@@ -7,12 +7,10 @@ import numpy as np
 import pytest
 
 from rehab_description import urdf_path
-from rehab_sim.core.lopes_command import (MODE_MOTOR_VELOCITY, MODE_OFF, MODE_TORQUE, LopesCommand,
-                                          parse_command)
+from rehab_sim.core.lopes_command import MODE_MOTOR_VELOCITY, MODE_OFF, MODE_TORQUE, LopesCommand, parse_command
 from rehab_sim.core.lopes_gait import NormalGait, stride_frequency_hz
 from rehab_sim.core.lopes_sim_config import LopesSimConfig
-from rehab_sim.core.lopes_simulator import (ACTUATED_JOINT_NAMES, EXO_JOINT_NAMES,
-                                            LopesSimulator)
+from rehab_sim.core.lopes_simulator import ACTUATED_JOINT_NAMES, EXO_JOINT_NAMES, LopesSimulator
 
 URDF = urdf_path()
 P_O, I_O = 0.8, 0.8 / 3.0   # thesis §2.4.1 outer-loop gains

@@ -5,10 +5,11 @@ import subprocess
 
 import pytest
 from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+
 from rehab_common.ros.qos import STREAM_QOS
 from rehab_common.testing.ros_graph import NodeProcesses, Probe, executable, isolated_domain
 from rehab_msgs.msg import ActuatorCommand, SeaState
-from sensor_msgs.msg import JointState
 
 ACTUATED = ('pelvis_forward', 'pelvis_sideways', 'left_hip_abduction', 'left_hip_flexion',
             'left_knee_flexion', 'right_hip_abduction', 'right_hip_flexion', 'right_knee_flexion')

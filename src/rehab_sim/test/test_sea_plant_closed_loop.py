@@ -4,10 +4,8 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from rehab_control.core.frequency_response import (
-    bandwidth_from_frf, estimate_frf, multisine)
-from rehab_control.core.sea_controller import (
-    SeaControllerConfig, SeaMode, SeaTorqueController)
+from rehab_control.core.frequency_response import bandwidth_from_frf, estimate_frf, multisine
+from rehab_control.core.sea_controller import SeaControllerConfig, SeaMode, SeaTorqueController
 from rehab_sim.core.sea_params import SeaJointParams, SeaPlantConfig
 from rehab_sim.core.sea_plant import SeaPlant
 

@@ -7,8 +7,12 @@ import pytest
 from scipy.linalg import expm
 
 from rehab_sim.core.sea_params import (
-    LOPES_JOINT_NAMES, SeaJointParams, SeaPlantConfig, lopes_joint_params,
-    stiffness_from_springs)
+    LOPES_JOINT_NAMES,
+    SeaJointParams,
+    SeaPlantConfig,
+    lopes_joint_params,
+    stiffness_from_springs,
+)
 from rehab_sim.core.sea_plant import SeaPlant
 
 
@@ -148,5 +152,6 @@ def test_plant_config_and_step_validation():
 def test_core_imports_without_rclpy(monkeypatch):
     monkeypatch.setitem(sys.modules, "rclpy", None)
     import importlib
+
     import rehab_sim.core.sea_plant as mod
     importlib.reload(mod)

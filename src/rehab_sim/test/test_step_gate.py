@@ -1,5 +1,6 @@
 """StepGate: lockstep handshake, start-up re-sends, deadline misses and command latency."""
 import pytest
+
 from rehab_sim.core.step_gate import StepGate, StepGateConfig
 
 

@@ -1,5 +1,5 @@
 """QoS profiles shared by all rehab nodes (the contract in docs/interfaces.md)."""
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 # 1 kHz state and command streams: reliable so lockstep never loses a tick; shallow queue so a
 # slow consumer sees fresh data instead of a backlog.

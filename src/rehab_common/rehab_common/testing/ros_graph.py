@@ -5,16 +5,16 @@ Used by the process-level tests of every package (tier (b) and (c) of the style 
 from __future__ import annotations
 
 import os
+from pathlib import Path
 import random
 import signal
 import subprocess
 import time
-from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.srv import SetParameters
+import rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -27,6 +27,7 @@ def isolated_domain() -> str:
 
 
 def executable(package: str, name: str) -> str:
+    """Path of an installed executable, where `ros2 run` finds it."""
     ws = Path(os.environ.get('REHAB_WS', Path(__file__).resolve().parents[4] / 'ros_ws'))
     path = ws / 'install' / package / 'lib' / package / name
     if not path.is_file():

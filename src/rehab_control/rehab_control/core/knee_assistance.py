@@ -29,14 +29,18 @@ code starts at 0; starting at the sample avoids a start-up transient).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Optional, Sequence
 
 from .knee_assistance_config import KneeAssistanceConfig, check_assist_gain, check_mode
-from .knee_compensation import (augmentation_torque_nm, estimated_total_torque_nm,
-                                friction_compensation_nm, gravity_torque_nm,
-                                low_pass_coefficients)
+from .knee_compensation import (
+    augmentation_torque_nm,
+    estimated_total_torque_nm,
+    friction_compensation_nm,
+    gravity_torque_nm,
+    low_pass_coefficients,
+)
 
 
 @dataclass

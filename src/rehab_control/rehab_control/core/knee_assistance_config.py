@@ -13,8 +13,8 @@ inertia feed-forward is used (the seed's structure sufficed).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
+import math
 
 KNEE_MODES = ('off', 'transparent', 'assist')
 

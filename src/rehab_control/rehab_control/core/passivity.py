@@ -20,18 +20,16 @@ golden-section search, then re-evaluated exactly; they are evidence, not the ver
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from fractions import Fraction
+import math
 
 import numpy as np
 
 from rehab_control.core import exact_poly as ep
 from rehab_control.core.exact_poly import Poly
-from rehab_control.core.passivity_formulas import (Rules211, simple_rules_2_11,
-                                                   stiffness_bound_2_21)
-from rehab_control.core.sea_linear import (CascadeGains, RationalTF, SeaPlant,
-                                           characteristic_polynomial, impedance_tf)
+from rehab_control.core.passivity_formulas import Rules211, simple_rules_2_11, stiffness_bound_2_21
+from rehab_control.core.sea_linear import CascadeGains, RationalTF, SeaPlant, characteristic_polynomial, impedance_tf
 
 _S: Poly = (Fraction(0), Fraction(1))
 

@@ -13,9 +13,9 @@ Design choices (documented here, thesis silent):
 """
 from __future__ import annotations
 
-import math
-from fractions import Fraction
 from dataclasses import dataclass
+from fractions import Fraction
+import math
 
 import numpy as np
 

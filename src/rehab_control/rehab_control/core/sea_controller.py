@@ -27,9 +27,9 @@ Discretisation and safety choices (seed silent, ours):
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from enum import IntEnum
+import math
 from typing import Optional
 
 import numpy as np

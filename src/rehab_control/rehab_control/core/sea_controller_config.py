@@ -5,8 +5,8 @@ Split from sea_controller.py for size; see that module for the design choices.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Tuple, Union
 
 import numpy as np

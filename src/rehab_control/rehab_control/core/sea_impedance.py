@@ -1,7 +1,7 @@
 """Joint impedance law around the SEA torque loop, and the (2.17) stiffness mapping.
 
 Implements thesis Fig. 2.4 (tau_L,ref = P (phi_ref - phi_L)), extended with a damping term
-and a feedforward torque (our choice, documented): 
+and a feedforward torque (our choice, documented):
     tau_L,ref = tau_ff + P (phi_ref - phi) + D (dphi_ref - dphi).
 """
 

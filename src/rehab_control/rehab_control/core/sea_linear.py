@@ -17,9 +17,9 @@ Design choices (the thesis is silent or only gives special cases):
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from fractions import Fraction
+import math
 
 import numpy as np
 

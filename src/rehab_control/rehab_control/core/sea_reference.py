@@ -10,8 +10,8 @@ Pure functions of time (s) with the joint_impedance node's parameters:
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Tuple
 
 import numpy as np

@@ -61,6 +61,7 @@ def controller_config(v: Dict[str, Any]) -> KneeAssistanceConfig:
 
 
 def config_problem(v: Dict[str, Any]) -> Optional[str]:
+    """Why these parameter values are refused, or None."""
     try:
         controller_config(v)
     except ValueError as err:
@@ -159,6 +160,7 @@ class KneeAssistanceNode(Node):
 
 
 def main(args=None) -> int:
+    """Entry point (`ros2 run` executable)."""
     return spin(KneeAssistanceNode, args)
 
 

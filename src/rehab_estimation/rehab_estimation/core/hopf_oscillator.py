@@ -31,8 +31,8 @@ Design choices (the report is silent or its code is not good enough):
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 R_FLOOR = 1e-9  # smallest radius used in divisions (dimensionless state units)
 

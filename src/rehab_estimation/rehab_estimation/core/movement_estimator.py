@@ -33,8 +33,8 @@ Documented choices and deviations:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 from rehab_estimation.core.hopf_oscillator import check_frequency_range, check_positive
 from rehab_estimation.core.oscillator_pool import AdaptiveOscillatorPool, OscillatorPoolConfig

@@ -39,8 +39,8 @@ Interpretations and extensions (documented choices):
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 from rehab_estimation.core.hopf_oscillator import R_FLOOR, check_frequency_range, check_positive
 

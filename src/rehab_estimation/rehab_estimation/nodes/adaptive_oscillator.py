@@ -46,6 +46,7 @@ def estimator_config(v: Dict[str, Any]) -> MovementEstimatorConfig:
 
 
 def config_problem(v: Dict[str, Any]) -> Optional[str]:
+    """Why these parameter values are refused, or None."""
     try:
         estimator_config(v)
     except ValueError as err:
@@ -101,6 +102,7 @@ class AdaptiveOscillatorNode(Node):
 
 
 def main(args=None) -> int:
+    """Entry point (`ros2 run` executable)."""
     return spin(AdaptiveOscillatorNode, args)
 
 

@@ -19,6 +19,7 @@ from rehab_common.ros.qos import STREAM_QOS
 
 
 def echo() -> None:
+    """Answer every ping with a pong."""
     node = Node('bench_echo')
     pub = node.create_publisher(JointState, '/bench/pong', STREAM_QOS)
     node.create_subscription(JointState, '/bench/ping', pub.publish, STREAM_QOS)
@@ -31,6 +32,7 @@ def echo() -> None:
 
 
 def ping(count: int) -> None:
+    """Send `count` pings one after another and print the round-trip statistics."""
     node = Node('bench_ping')
     pub = node.create_publisher(JointState, '/bench/ping', STREAM_QOS)
     rtts = []
@@ -60,6 +62,7 @@ def ping(count: int) -> None:
 
 
 def main() -> int:
+    """Entry point (`ros2 run` executable)."""
     rclpy.init(args=None)
     try:
         echo() if sys.argv[1] == 'echo' else ping(int(sys.argv[2]))

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import json
 import os
+from pathlib import Path
 import subprocess
 import sys
 import tempfile
 import time
 import timeit
-from pathlib import Path
 from typing import Dict
 
 import numpy as np
@@ -43,6 +43,7 @@ def core_costs_us() -> Dict[str, float]:
 
 
 def hop_round_trip(env: Dict[str, str]) -> Dict[str, float]:
+    """Median and p99 round trip of one DDS hop pair, µs."""
     echo = subprocess.Popen([sys.executable, '-m', 'rehab_scenarios.bench.hop', 'echo'], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
@@ -56,6 +57,7 @@ def hop_round_trip(env: Dict[str, str]) -> Dict[str, float]:
 
 
 def scenario_run(env: Dict[str, str], duration_s: float) -> Dict[str, float]:
+    """Run knee_assist once and return its metrics."""
     out = Path(tempfile.mkdtemp(prefix='bench_knee_'))
     subprocess.run([str(ROOT / 'scripts' / 'scenario'), 'knee_assist', '--duration', str(duration_s),
                     '--out', str(out / 'run')], env=env, check=True, capture_output=True, timeout=1800)
@@ -63,6 +65,7 @@ def scenario_run(env: Dict[str, str], duration_s: float) -> Dict[str, float]:
 
 
 def main() -> int:
+    """Entry point (`ros2 run` executable)."""
     env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '77'))
     duration = float(os.environ.get('BENCH_DURATION_S', '20'))
     run = scenario_run(env, duration)

@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import datetime as dt
 import os
+from pathlib import Path
 import platform
 import re
-from pathlib import Path
 
 PAGE = Path(__file__).resolve().parents[4] / 'docs' / 'benchmarks.md'
 HEADER = ('# Benchmarks\n\nWritten by `scripts/bench NAME`; each section is replaced when its benchmark '
@@ -13,6 +13,7 @@ HEADER = ('# Benchmarks\n\nWritten by `scripts/bench NAME`; each section is repl
 
 
 def machine_line() -> str:
+    """One line naming the machine, date and load."""
     cpu = 'unknown CPU'
     try:
         for line in Path('/proc/cpuinfo').read_text().splitlines():
@@ -28,6 +29,7 @@ def machine_line() -> str:
 
 
 def write_section(name: str, body: str) -> None:
+    """Replace (or append) the section `name` of docs/benchmarks.md."""
     text = PAGE.read_text() if PAGE.exists() else HEADER
     section = f'<!-- bench:{name} -->\n## {name}\n\n{body.strip()}\n<!-- /bench:{name} -->\n'
     pattern = re.compile(rf'<!-- bench:{re.escape(name)} -->.*?<!-- /bench:{re.escape(name)} -->\n', re.S)

@@ -136,7 +136,7 @@ class SessionAnalysis:
 
     def knee_series(self, joint: str = 'knee') -> Any:
         """KneeSeries (rehab_scenarios.knee_metrics) of the session, as knee_bag.read_knee_series builds it."""
-        from rehab_scenarios.knee_bag import _dedup
+        from rehab_scenarios.knee_bag import dedup_stamps
         from rehab_scenarios.knee_metrics import KneeSeries
         js = self.data['/joint_states']
         idx = self._joint_index(js, joint)
@@ -151,8 +151,8 @@ class SessionAnalysis:
             return stamps_s(tc) if tc is not None else e
 
         keep = ~np.isnan(js.columns.get(f'position[{idx}]', np.full(len(js.log_time_ns), np.nan)))
-        t_state, angle = _dedup(stamps_s(js)[keep], js.columns.get(f'position[{idx}]', e)[keep])
-        t_force, force = _dedup(st('/knee/interaction_force'), col('/knee/interaction_force', 'wrench.force.x'))
+        t_state, angle = dedup_stamps(stamps_s(js)[keep], js.columns.get(f'position[{idx}]', e)[keep])
+        t_force, force = dedup_stamps(st('/knee/interaction_force'), col('/knee/interaction_force', 'wrench.force.x'))
         force_at_state = np.interp(t_state, t_force, force) if len(t_force) else np.zeros_like(t_state)
         return KneeSeries(
             t_state=t_state, angle_rad=angle, force_n=force_at_state,

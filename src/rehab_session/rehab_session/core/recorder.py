@@ -5,7 +5,10 @@ a timer calls :meth:`RecorderCore.drain` to write the batch. Loss accounting (ou
 choice): ``messages_lost`` = messages dropped because the in-memory buffer was full
 (``max_buffered``) + gaps in publisher sequence numbers reported by the node
 (``lost_upstream``, see receive_time.SeqTracker) + messages the writer refused after a
-disk error. The node subscribes with keep-last depth 1000 to make DDS overflows unlikely.
+disk error; the three parts are also reported separately (``lost_buffer``, ``lost_upstream``,
+``lost_writer``). Subscription queues overflowing while the process is starved show up as
+sequence gaps (``lost_upstream``), so the node subscribes with keep-last depth 5000 (5 s at 1 kHz)
+and takes every queued message once more before closing the bag.
 """
 
 from __future__ import annotations
@@ -131,5 +134,8 @@ class RecorderCore:
             'messages_written': w.message_count if w else 0,
             'bytes_written': w.bytes_written if w else 0,
             'messages_lost': self.lost_buffer + self.lost_upstream + (w.dropped if w else 0),
+            'lost_buffer': self.lost_buffer,
+            'lost_upstream': self.lost_upstream,
+            'lost_writer': w.dropped if w else 0,
             'buffered': len(self._buf),
         }

@@ -52,7 +52,8 @@ PARAMS: Dict[str, tuple] = {
     'discovery_period_s': (_F, 0.2, 'graph poll period, s (wall clock)', (0.01, 10.0), True),
     'poll_period_s': (_F, 0.01, 'period of taking queued messages, s (wall clock); keep '
                       'poll_period_s * topic rate well below queue_depth', (0.001, 1.0), True),
-    'queue_depth': (_I, 1000, 'subscription keep-last depth, messages', (1, 100000), True),
+    'queue_depth': (_I, 5000, 'subscription keep-last depth, messages: must exceed the topic rate '
+                    'times the longest starvation of this process (5000 = 5 s at 1 kHz)', (1, 100000), True),
 }
 
 
@@ -137,7 +138,9 @@ class SessionRecorder(Node):
         return True, f'recording to {out}'
 
     def stop(self) -> tuple:
-        """Close the bag; returns (success, message)."""
+        """Take what is still queued, close the bag; returns (success, message)."""
+        if self.core.recording:
+            self._poll()
         w = self.core.stop()
         if w is None:
             return False, 'not recording'

@@ -1,8 +1,8 @@
 """Turn one ActuatorCommand's fields into the knee torque to apply (pure boundary check)."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Optional, Sequence, Tuple
 
 MODE_OFF = 0        # rehab_msgs/ActuatorCommand.MODE_OFF
@@ -11,6 +11,7 @@ MODE_TORQUE = 1     # rehab_msgs/ActuatorCommand.MODE_TORQUE
 
 @dataclass(frozen=True)
 class TorqueCommand:
+    """The torque a knee command asks for, after the limit."""
     value_nm: float
     clamped: bool
 

@@ -11,8 +11,8 @@ wrapped to [0, 2 pi). For 'multi' both refer to the first harmonic listed
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Tuple
 
 _TWO_PI = 2.0 * math.pi

@@ -23,8 +23,8 @@ Choices where the seed is silent (tested in test_knee_sim_*):
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
+import math
 
 
 @dataclass(frozen=True)

@@ -11,8 +11,8 @@ F = [k (th_s - th_a) + c (th_s' - th_a')] / l_cuff.
 
 Model: two hinge joints on the same axis (arm and shank), one MjModel/MjData, timestep
 1 ms, Euler integrator (semi-implicit; 'implicitfast' adds h*D of the cuff damper to the
-mass matrix, which lengthened the free-pendulum period by 0.7 % at 1 ms). The cuff is a fixed tendon (coef +1 arm, -1 shank) with
-stiffness and damping. Gravity acts on both bodies; the reflected inertia is the arm
+mass matrix, which lengthened the free-pendulum period by 0.7 % at 1 ms). The cuff is a fixed
+tendon (coef +1 arm, -1 shank) with stiffness and damping. Gravity acts on both bodies; the reflected inertia is the arm
 joint's armature. Motor torque (saturated, speed-derated, see knee_sim_config) and the
 direction-dependent dry friction go into qfrc_applied of the arm; the wearer torque into
 qfrc_applied of the shank. Because the wearer PID and the friction depend on the state
@@ -21,8 +21,8 @@ mj_step(nstep=k) with a frozen input.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Optional
 
 import mujoco

@@ -14,8 +14,8 @@ array sizes, an unknown mode or a non-finite value, the whole command is refused
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Optional, Sequence, Tuple
 
 import numpy as np

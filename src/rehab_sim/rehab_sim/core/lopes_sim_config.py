@@ -25,8 +25,8 @@ treadmill contact is left out), k = 2000 N/m and c = 400 N s/m (the support's co
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
+import math
 
 from .sea_params import stiffness_from_springs
 

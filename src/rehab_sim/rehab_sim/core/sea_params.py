@@ -25,8 +25,8 @@ Assumptions (NOT from the source, which gives no limits, see spec §6 item 9):
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Tuple
 
 LOAD_PRESCRIBED = "prescribed"

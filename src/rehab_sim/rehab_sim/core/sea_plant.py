@@ -21,8 +21,8 @@ Design choices (the seed is silent; see also sea_params.py):
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Dict, Optional, Tuple
 
 import numpy as np

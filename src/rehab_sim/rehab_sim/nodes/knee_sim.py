@@ -23,10 +23,10 @@ from rehab_common.ros.main import spin
 from rehab_common.ros.params import ParameterTable, ParamSpec
 from rehab_common.ros.qos import CLOCK_QOS, STREAM_QOS
 from rehab_msgs.msg import ActuatorCommand, KneeGroundTruth
+from rehab_sim.core.knee_command import command_torque
 from rehab_sim.core.knee_movement import MovementConfig
 from rehab_sim.core.knee_sim_config import KneeSimConfig
 from rehab_sim.core.knee_simulator import KneeSimulator
-from rehab_sim.core.knee_command import command_torque
 from rehab_sim.core.step_gate import StepGate, StepGateConfig
 
 PARAMETERS = (
@@ -194,6 +194,7 @@ class KneeSimNode(Node):
 
 
 def main(args=None) -> int:
+    """Entry point (`ros2 run` executable)."""
     return spin(KneeSimNode, args)
 
 

@@ -31,8 +31,13 @@ from rehab_common.ros.qos import CLOCK_QOS, STREAM_QOS
 from rehab_msgs.msg import ActuatorCommand, SeaState
 from rehab_sim.core.lopes_command import off_command, parse_command
 from rehab_sim.core.lopes_sim_config import LopesSimConfig
-from rehab_sim.core.lopes_simulator import (ACTUATED_JOINT_NAMES, EXO_JOINT_NAMES, LEG_JOINT_NAMES,
-                                            LopesSimulator, wearer_joint)
+from rehab_sim.core.lopes_simulator import (
+    ACTUATED_JOINT_NAMES,
+    EXO_JOINT_NAMES,
+    LEG_JOINT_NAMES,
+    LopesSimulator,
+    wearer_joint,
+)
 from rehab_sim.core.step_gate import StepGate, StepGateConfig
 
 PARAMETERS = (
@@ -226,6 +231,7 @@ class LopesSimNode(Node):
 
 
 def main(args=None) -> int:
+    """Entry point (`ros2 run` executable)."""
     return spin(LopesSimNode, args)
 
 

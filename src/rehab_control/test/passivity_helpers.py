@@ -32,8 +32,10 @@ def state_matrix(k, ja, pi, ii, po, io, do=0.0, t=0.0, td=0.0, v=0.0):
         if on:
             idx[name] = len(idx)
     n = len(idx)
-    e = np.zeros(n); e[0] = -k                                    # e = -K phi_A
-    edot = np.zeros(n); edot[1] = -k                              # de/dt = -K w_A
+    e = np.zeros(n)
+    e[0] = -k                                                     # e = -K phi_A
+    edot = np.zeros(n)
+    edot[1] = -k                                                  # de/dt = -K w_A
     wref = po * e
     if "xo" in idx:
         wref[idx["xo"]] += io

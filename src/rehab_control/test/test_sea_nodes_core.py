@@ -18,8 +18,7 @@ from rehab_control.core.frequency_response import bandwidth_from_frf, estimate_f
 from rehab_control.core.sea_controller import SeaControllerConfig, SeaTorqueController
 from rehab_control.core.sea_gain_check import check_gains
 from rehab_control.core.sea_linear import CascadeGains
-from rehab_control.core.sea_reference import (MultisineConfig, TrajectoryConfig, multisine_torque,
-                                              trajectory)
+from rehab_control.core.sea_reference import MultisineConfig, TrajectoryConfig, multisine_torque, trajectory
 from rehab_sim.core.sea_params import SeaJointParams, SeaPlantConfig
 from rehab_sim.core.sea_plant import SeaPlant
 

@@ -6,10 +6,11 @@ warning, dropped/counted malformed references, stale reference -> zero torque, R
 import pytest
 from rcl_interfaces.srv import GetParameters
 from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+
 from rehab_common.ros.qos import STREAM_QOS
 from rehab_common.testing.ros_graph import NodeProcesses, Probe, isolated_domain
 from rehab_msgs.msg import ActuatorCommand, SeaReference, SeaState
-from sensor_msgs.msg import JointState
 
 JOINTS = ['pelvis_forward', 'pelvis_sideways', 'left_hip_abduction', 'left_hip_flexion', 'left_knee_flexion',
           'right_hip_abduction', 'right_hip_flexion', 'right_knee_flexion']

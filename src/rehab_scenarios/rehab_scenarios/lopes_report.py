@@ -18,6 +18,9 @@ def _run_metrics(diagnostics: Dict, duration_s: float, wall_s: float) -> Dict:
     out = {'deadline_misses': int(sim['deadline_misses']) if 'deadline_misses' in sim else None,
            'dropped_or_clamped': {k: int(v) for name, d in diagnostics.items() for k, v in d.items()
                                   if k.startswith(('dropped_', 'clamped_')) and v.isdigit()}}
+    for key in ('latency_median_ms', 'latency_p99_ms'):     # state published -> command received
+        if key in sim:
+            out['command_' + key] = float(sim[key])
     if 'real_time_factor' in sim:
         out['real_time_factor'] = float(sim['real_time_factor'])
     else:

@@ -110,6 +110,17 @@ class ParameterTable:
             self._apply(dict(self.values))
 
 
+def refused_by(build: Callable[[Values], Any]) -> Validator:
+    """A validator that refuses exactly what `build` (e.g. a core config) rejects with ValueError."""
+    def validate(values: Values) -> Optional[str]:
+        try:
+            build(values)
+        except ValueError as err:
+            return str(err)
+        return None
+    return validate
+
+
 def nested(values: Values, prefix: str) -> Values:
     """The entries of `values` under 'prefix.' with the prefix removed."""
     start = prefix + '.'

@@ -21,8 +21,13 @@ from rehab_common.ros.main import spin
 from rehab_common.ros.params import ParameterTable, ParamSpec
 from rehab_common.ros.qos import STREAM_QOS
 from rehab_control.core.sea_gain_check import check_gains
-from rehab_control.core.sea_reference import (TRAJECTORIES, MultisineConfig, TrajectoryConfig,
-                                              multisine_torque, trajectory)
+from rehab_control.core.sea_reference import (
+    TRAJECTORIES,
+    MultisineConfig,
+    TrajectoryConfig,
+    multisine_torque,
+    trajectory,
+)
 from rehab_control.nodes.sea_messages import LOPES_JOINTS, stamp_msg
 from rehab_control.nodes.sea_torque_controller import PARAMETERS as CONTROLLER_PARAMETERS
 from rehab_control.nodes.sea_torque_controller import gains_of
@@ -59,6 +64,7 @@ def signals(v: Dict[str, Any]):
 
 
 def stiffness_check(v: Dict[str, Any]):
+    """Passivity verdict of the rendered stiffness with these gains (thesis §2.3.2)."""
     return check_gains(gains_of(v), v['plant.spring_stiffness_nm_rad'], v['plant.motor_inertia_kg_m2'],
                        v['plant.friction_nm_s_rad'], v['stiffness_nm_rad'], v['allow_non_passive'])
 
@@ -132,6 +138,7 @@ class JointImpedanceNode(Node):
 
 
 def main(args=None) -> int:
+    """Entry point (`ros2 run` executable)."""
     return spin(JointImpedanceNode, args)
 
 

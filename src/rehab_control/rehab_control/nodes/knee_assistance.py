@@ -7,7 +7,7 @@ A stale force stream gives MODE_OFF (zero torque); a stale oscillator drops the 
 """
 from __future__ import annotations
 
-from typing import Any, Dict, Optional
+from typing import Any, Dict
 
 from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
@@ -17,7 +17,7 @@ from rehab_common.core.boundary import JointSampleMapper, first_non_finite, stam
 from rehab_common.core.tick_sync import Tick, TickSync
 from rehab_common.ros.diagnostics import DiagnosticsReporter
 from rehab_common.ros.main import spin
-from rehab_common.ros.params import ParameterTable, ParamSpec
+from rehab_common.ros.params import ParameterTable, ParamSpec, refused_by
 from rehab_common.ros.qos import STREAM_QOS
 from rehab_control.core.knee_assistance import KneeAssistance
 from rehab_control.core.knee_assistance_config import KneeAssistanceConfig
@@ -60,21 +60,13 @@ def controller_config(v: Dict[str, Any]) -> KneeAssistanceConfig:
         assist_gain=v['assist_gain'], mode=v['mode'])
 
 
-def config_problem(v: Dict[str, Any]) -> Optional[str]:
-    """Why these parameter values are refused, or None."""
-    try:
-        controller_config(v)
-    except ValueError as err:
-        return str(err)
-    return None
-
 
 class KneeAssistanceNode(Node):
     """Thin adapter: synchronised samples → KneeAssistance.step → ActuatorCommand."""
 
     def __init__(self) -> None:
         super().__init__('knee_assistance')
-        self.params = ParameterTable(self, PARAMETERS, validate=config_problem, apply=self._apply)
+        self.params = ParameterTable(self, PARAMETERS, validate=refused_by(controller_config), apply=self._apply)
         p = self.params
         self.core = KneeAssistance(controller_config(p.values))
         self.joint = p['joint_name']

@@ -57,7 +57,8 @@ def parse_reference(msg: SeaReference, joints: Sequence[str]) -> Tuple[Optional[
         return None, f'unknown or repeated joints {unknown or list(msg.name)}'
     if any(m > SeaReference.MODE_IMPEDANCE for m in msg.mode):
         return None, f'mode must be 0..2, got {list(msg.mode)}'
-    values = np.array([getattr(msg, field) for field in REFERENCE_FIELDS], dtype=float).reshape(len(REFERENCE_FIELDS), n)
+    values = np.array([getattr(msg, field) for field in REFERENCE_FIELDS], dtype=float)
+    values = values.reshape(len(REFERENCE_FIELDS), n)
     if not np.all(np.isfinite(values)):
         return None, 'non-finite reference value'
     out = np.zeros((len(REFERENCE_FIELDS), len(joints)))

@@ -27,8 +27,7 @@ from rehab_common.ros.qos import STREAM_QOS
 from rehab_control.core.sea_controller import SeaTorqueController, lopes_controller_config
 from rehab_control.core.sea_gain_check import check_gains
 from rehab_control.core.sea_linear import CascadeGains
-from rehab_control.nodes.sea_messages import (LOPES_JOINTS, SeaStateMapper, parse_reference,
-                                              reference_msg, stamp_msg)
+from rehab_control.nodes.sea_messages import LOPES_JOINTS, SeaStateMapper, parse_reference, reference_msg, stamp_msg
 from rehab_msgs.msg import ActuatorCommand, SeaReference, SeaState
 
 PELVIS_P_O_SCALE = 155.0 / 7960.0   # pelvis P_o = rotary P_o * K_rot/K_pelvis (assumed, core doc)
@@ -84,6 +83,7 @@ def controller_config(v: Dict[str, Any]):
 
 
 def gain_check(v: Dict[str, Any]):
+    """Passivity verdict of the force loop with these gains (thesis §2.2.2)."""
     return check_gains(gains_of(v), v['plant.spring_stiffness_nm_rad'], v['plant.motor_inertia_kg_m2'],
                        v['plant.friction_nm_s_rad'], None, v['allow_non_passive'])
 
@@ -213,6 +213,7 @@ class SeaTorqueControllerNode(Node):
 
 
 def main(args=None) -> int:
+    """Entry point (`ros2 run` executable)."""
     return spin(SeaTorqueControllerNode, args)
 
 

@@ -161,6 +161,7 @@ class VmcNode(Node):
 
 
 def main(args=None) -> int:
+    """ros2 run rehab_control vmc."""
     return spin(VmcNode, args)
 
 

@@ -16,7 +16,7 @@ from std_srvs.srv import Trigger
 from rehab_common.core.boundary import JointSampleMapper, stamp_to_ns
 from rehab_common.ros.diagnostics import DiagnosticsReporter
 from rehab_common.ros.main import spin
-from rehab_common.ros.params import ParameterTable, ParamSpec
+from rehab_common.ros.params import ParameterTable, ParamSpec, refused_by
 from rehab_common.ros.qos import STREAM_QOS
 from rehab_estimation.core.movement_estimator import MovementEstimator, MovementEstimatorConfig
 from rehab_msgs.msg import OscillatorState
@@ -45,21 +45,13 @@ def estimator_config(v: Dict[str, Any]) -> MovementEstimatorConfig:
         normalise_by_amplitude=v['normalise_by_amplitude'], amplitude_floor_rad=v['amplitude_floor_rad'])
 
 
-def config_problem(v: Dict[str, Any]) -> Optional[str]:
-    """Why these parameter values are refused, or None."""
-    try:
-        estimator_config(v)
-    except ValueError as err:
-        return str(err)
-    return None
-
 
 class AdaptiveOscillatorNode(Node):
     """Thin adapter: JointState → MovementEstimator.step → OscillatorState."""
 
     def __init__(self) -> None:
         super().__init__('adaptive_oscillator')
-        self.params = ParameterTable(self, PARAMETERS, validate=config_problem, apply=self._apply)
+        self.params = ParameterTable(self, PARAMETERS, validate=refused_by(estimator_config), apply=self._apply)
         self.estimator = MovementEstimator(estimator_config(self.params.values))
         self.mapper = JointSampleMapper([self.params['joint_name']], need_velocity=False)
         self.last_ns: Optional[int] = None

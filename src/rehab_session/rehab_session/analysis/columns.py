@@ -165,6 +165,9 @@ class ColumnReader:
 
     def _columns(self, ch: _Channel, buf: np.ndarray, start: np.ndarray, length: np.ndarray,
                  paths: Optional[Sequence[str]], a: Dict[str, List[np.ndarray]], tc: TopicColumns) -> None:
+        if ch.schema is None or not ch.schema.data:
+            tc.note = 'no message definition in the bag (type unknown to the recorder)'
+            return
         if ch.layout is None and not ch.layout_error and len(start):
             sample = bytes(buf[start[0]:start[0] + length[0]])
             try:

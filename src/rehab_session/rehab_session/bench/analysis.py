@@ -1,6 +1,9 @@
 """Benchmark: synthesise a long knee session (BagWriter, not ROS) and time `scripts/analyze` on it.
 
-``python -m rehab_session.bench.analysis [--hours H] [--keep DIR]`` prints a markdown section.
+``python -m rehab_session.bench.analysis [--hours H] [--keep DIR] [--no-docs]`` prints a markdown section
+and writes it into docs/benchmarks.md (section 'analysis'). The bag is synthesised in bulk
+(bench/fast_bag.py: five 1 kHz knee topics, no /diagnostics); :func:`synthesise` (per message through
+BagWriter, with 1 Hz diagnostics) stays for the recorder benchmark.
 Messages: the five 1 kHz knee topics (joint states, interaction force, ground truth, oscillator
 state, assistance terms) + 1 Hz diagnostics; payloads are real CDR from rclpy serialization of
 one template per topic, with the stamp and one value patched per message (so zstd cannot
@@ -17,6 +20,8 @@ import sys
 import tempfile
 import time
 from typing import List, Optional
+
+import numpy as np
 
 
 def synthesise(bag_dir: Path, seconds: float, rate_hz: float = 1000.0) -> int:
@@ -78,30 +83,69 @@ def synthesise(bag_dir: Path, seconds: float, rate_hz: float = 1000.0) -> int:
     return n
 
 
+def streams():
+    """(topic, type, definition, template CDR, offset of the patched value) of the five knee topics."""
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
+
+    from rehab_msgs.msg import KneeAssistanceTerms, KneeGroundTruth, OscillatorState
+    from rehab_session.analysis.cdr_layout import message_layout
+    from rehab_session.core.msgdefs import build_definition
+    out = []
+    for topic, msg, field in (
+            ('/joint_states', JointState(name=['knee'], position=[0.0], velocity=[0.0], effort=[0.0]), 'position[0]'),
+            ('/knee/interaction_force', WrenchStamped(), 'wrench.force.x'),
+            ('/sim/knee/ground_truth', KneeGroundTruth(movement_frequency_rad_s=3.77), 'human_torque_nm'),
+            ('/oscillator/state', OscillatorState(joint_name='knee', frequency_rad_s=[3.77], amplitude_rad=[0.4]),
+             'phase_rad'),
+            ('/knee_assistance/terms', KneeAssistanceTerms(), 'assist_torque_nm')):
+        msg.header.frame_id = 'knee'
+        tname = type(msg).__module__.split('.')[0] + '/msg/' + type(msg).__name__
+        defn, data = build_definition(tname), serialize_message(msg)
+        off = next(lf.offset for lf in message_layout(tname, defn, data).leaves if lf.path == field)
+        out.append((topic, tname, defn, data, off))
+    return out
+
+
+def synthesise_fast(bag_dir: Path, seconds: float, rate_hz: float = 1000.0) -> int:
+    """Same five 1 kHz knee streams as :func:`synthesise` (no /diagnostics), chunks built in bulk (fast_bag)."""
+    from rehab_session.bench.fast_bag import write_fast_bag
+    return write_fast_bag(bag_dir, streams(), seconds, rate_hz, lambda t: np.sin(3.77 * t),
+                          {'rehab_session': {'scenario_name': 'bench'}})
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     """Print the markdown benchmark section."""
     ap = argparse.ArgumentParser(prog='python -m rehab_session.bench.analysis')
     ap.add_argument('--hours', type=float, default=1.0, help='session length [h]')
     ap.add_argument('--keep', type=Path, help='keep the synthetic bag here')
+    ap.add_argument('--no-docs', action='store_true', help='do not write docs/benchmarks.md')
     args = ap.parse_args(argv)
     tmp = Path(tempfile.mkdtemp(prefix='rehab_bench_'))
     bag = args.keep or tmp / 'bag'
     try:
         t0 = time.monotonic()
-        n = synthesise(bag, args.hours * 3600.0)
+        n = synthesise_fast(bag, args.hours * 3600.0)
         t_syn = time.monotonic() - t0
         size = sum(f.stat().st_size for f in bag.glob('*.mcap'))
         from rehab_session.cli.analyze import main as analyze
         t0 = time.monotonic()
         code = analyze([str(bag), '--out', str(tmp / 'analysis'), '--quiet'])
         t_an = time.monotonic() - t0
-        print('## Offline analysis (`scripts/analyze`)\n')
-        print(f'Synthetic knee session: {args.hours:g} h at 1 kHz, {n:,} messages, {size / 1e6:.0f} MB on disk '
-              f'(zstd), written by BagWriter in {t_syn:.0f} s.\n')
-        print('| step | wall time [s] | goal |')
-        print('|---|---|---|')
-        print(f'| analyze (summary.json + plots) | {t_an:.1f} | < 60 |')
-        print(f'\nexit code {code}; {n / t_an / 1e6:.2f} M messages/s.')
+        from rehab_scenarios.bench.report import machine_line, write_section
+        body = '\n'.join([
+            machine_line(), '',
+            f'Synthetic knee session: {args.hours:g} h, five topics at 1 kHz, {n:,} messages, {size / 1e6:.0f} MB '
+            f'on disk (zstd), synthesised in {t_syn:.0f} s (bench/fast_bag.py).', '',
+            '| step | wall time [s] | goal |', '|---|---|---|',
+            f'| analyze (summary.json + plots) | {t_an:.1f} | < 60 for 1 h |',
+            f'| extrapolated to 1 h (linear in messages) | {t_an / args.hours:.0f} | < 60 |', '',
+            f'exit code {code}; {n / t_an / 1e6:.2f} M messages/s. '
+            f'`python -m rehab_session.bench.analysis --hours {args.hours:g}`'])
+        print(body)
+        if not args.no_docs:
+            write_section('analysis', body)
         return code
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

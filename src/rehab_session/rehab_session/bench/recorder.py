@@ -1,6 +1,7 @@
 """Benchmark: session_recorder CPU share and loss while bag_replay plays the knee topic set in real time.
 
-``python -m rehab_session.bench.recorder [--seconds S]`` prints a markdown section. Load: the five
+``python -m rehab_session.bench.recorder [--seconds S] [--no-docs]`` prints a markdown section and
+writes it into docs/benchmarks.md (section 'recorder', rehab_scenarios.bench.report). Load: the five
 1 kHz knee topics + 1 Hz diagnostics (synthetic bag, bench.analysis.synthesise) played at rate 1
 by bag_replay, i.e. the traffic of the full knee graph at real time (5 kHz). CPU share = recorder
 utime+stime (/proc/<pid>/stat) over the playback wall time, in % of one core.
@@ -52,7 +53,10 @@ def main(argv: Optional[List[str]] = None) -> int:
     """Run the benchmark and print the markdown section."""
     ap = argparse.ArgumentParser(prog='python -m rehab_session.bench.recorder')
     ap.add_argument('--seconds', type=float, default=10.0, help='played session length [s]')
+    ap.add_argument('--no-docs', action='store_true', help='do not write docs/benchmarks.md')
     args = ap.parse_args(argv)
+    from rehab_scenarios.bench.report import machine_line, write_section
+
     from rehab_session.bench.analysis import synthesise
     from rehab_session.core.bag_reader import BagReader
     tmp = Path(tempfile.mkdtemp(prefix='rehab_recbench_'))
@@ -78,20 +82,25 @@ def main(argv: Optional[List[str]] = None) -> int:
         while 'finished' not in line and play.poll() is None:
             line = play.stdout.readline() if play.stdout else ''
         c1, w1 = _cpu_s(rec.pid), time.monotonic()
-        time.sleep(1.0)
+        time.sleep(2.0)  # retransmissions after a starved moment; stop() then takes what is queued
         rec.send_signal(signal.SIGINT)
         rec.wait(timeout=30)
         n_rec = sum(1 for _ in BagReader(tmp / 'rec').messages(decode=False))
         size = sum(f.stat().st_size for f in (tmp / 'rec').glob('*.mcap'))
         n_pub = n_src - int(args.seconds)  # diagnostics were not played
         wall = w1 - w0
-        print('## Recorder (`session_recorder`)\n')
-        print(f'Load: bag_replay plays {args.seconds:g} s of the knee topic set (5 topics at 1 kHz) at rate 1.\n')
-        print('| quantity | value | goal |')
-        print('|---|---|---|')
-        print(f'| messages published / recorded | {n_pub} / {n_rec} | no loss |')
-        print(f'| sustained rate | {n_rec / wall:.0f} msg/s, {size / wall / 1e6:.2f} MB/s on disk (zstd) | |')
-        print(f'| recorder CPU | {100 * (c1 - c0) / wall:.1f} % of one core | < 10 % |')
+        body = '\n'.join([
+            machine_line(), '',
+            f'Load: bag_replay plays {args.seconds:g} s of the knee topic set (5 topics at 1 kHz, reliable) at '
+            'rate 1 into `session_recorder` (queue_depth 5000).', '',
+            '| quantity | value | goal |', '|---|---|---|',
+            f'| messages published / recorded | {n_pub} / {n_rec} | no loss |',
+            f'| sustained rate | {n_rec / wall:.0f} msg/s, {size / wall / 1e6:.2f} MB/s on disk (zstd) | |',
+            f'| recorder CPU | {100 * (c1 - c0) / wall:.1f} % of one core | < 10 % |',
+            '', f'`python -m rehab_session.bench.recorder --seconds {args.seconds:g}`'])
+        print(body)
+        if not args.no_docs:
+            write_section('recorder', body)
         return 0
     finally:
         for p in procs:

@@ -138,6 +138,12 @@ class BagWriter:
             self._guard(self._register, tid)
         return tid
 
+    def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
+        """Add an MCAP metadata record now (current file) and at the start of every later file."""
+        self._records[name] = {str(k): str(v) for k, v in data.items()}
+        if self._writer is not None:
+            self._guard(self._writer.add_metadata, name, self._records[name])
+
     def write(self, topic_id: int, data: bytes, log_time_ns: int,
               publish_time_ns: Optional[int] = None) -> bool:
         """Append one serialized message; returns False (and counts a drop) once the bag failed.

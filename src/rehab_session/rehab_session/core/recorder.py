@@ -101,6 +101,11 @@ class RecorderCore:
         self._buf.clear()
         self.writer = writer
 
+    def add_metadata(self, name: str, data: Dict[str, str]) -> None:
+        """Add an MCAP metadata record to the open bag (ignored while stopped)."""
+        if self.writer is not None:
+            self.writer.add_metadata(name, data)
+
     def push(self, tid: int, t_ns: int, data: bytes, pub_ns: Optional[int] = None) -> None:
         """Buffer one received message (receive time ``t_ns``, publish time ``pub_ns``, ns; O(1))."""
         if self.writer is None:

@@ -4,6 +4,14 @@ Subscriptions live on a second, never-spun node ``<name>_io``; a wall-clock time
 every queued message with ``take_message`` (raw bytes + message info) in a tight loop, so
 there is no executor round trip per message (the per-callback cost was ~180 us, i.e. ~90 %
 of a core at 5 kHz). Stamps: see core/receive_time.py.
+Unknown types: a type whose ``.msg`` is not under AMENT_PREFIX_PATH is still recorded, with the
+publisher's type name as schema name and an empty ``ros2msg`` schema (rosbags and mcap-ros2 then read
+it as a message without fields; ``scripts/analyze`` skips it with a note). Its ``topic_type_hash`` is
+left empty: rosbags checks it against the (empty) schema and would refuse the whole bag. A raw subscription
+still needs the type's Python module (its type support), so a type that cannot be imported is skipped
+with a warning. Session metadata: the record ``rehab_session`` also carries ``git_commit``/``git_dirty``
+(core/provenance.py), and with ``record_node_parameters`` every node's parameters go into records
+``parameters:<node>`` (param_snapshot.py) as the nodes answer.
 Deviation from the brief: ``output_dir`` is not read-only; it may change only while stopped
 (rejected while recording), so one recorder can record several named sessions via ~/start.
 """
@@ -27,8 +35,10 @@ from std_srvs.srv import Trigger
 
 from rehab_session.core.bag_writer import BagWriterConfig, TopicSpec
 from rehab_session.core.msgdefs import MsgDefError, build_definition
+from rehab_session.core.provenance import git_info
 from rehab_session.core.receive_time import ClockMap, SeqTracker, parse_clock_cdr
 from rehab_session.core.recorder import RecorderCore, TopicFilter, choose_qos
+from rehab_session.param_snapshot import ParamSnapshot
 from rehab_session.ros_util import get_message_class, qos_to_dict
 
 _S, _I, _F, _B, _SA = (ParameterType.PARAMETER_STRING, ParameterType.PARAMETER_INTEGER,
@@ -52,6 +62,10 @@ PARAMS: Dict[str, tuple] = {
     'discovery_period_s': (_F, 0.2, 'graph poll period, s (wall clock)', (0.01, 10.0), True),
     'poll_period_s': (_F, 0.01, 'period of taking queued messages, s (wall clock); keep '
                       'poll_period_s * topic rate well below queue_depth', (0.001, 1.0), True),
+    'record_node_parameters': (_B, True, 'at start, write every node\'s parameters into MCAP metadata '
+                               'records "parameters:<node>"', None, False),
+    'parameter_timeout_s': (_F, 2.0, 'how long a node may take to answer list/get_parameters, s',
+                            (0.1, 60.0), False),
     'queue_depth': (_I, 5000, 'subscription keep-last depth, messages: must exceed the topic rate '
                     'times the longest starvation of this process (5000 = 5 s at 1 kHz)', (1, 100000), True),
 }
@@ -82,8 +96,10 @@ class SessionRecorder(Node):
             ClockMsg, '/clock', lambda m: None, QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT),
             raw=True) if self._sim else None
         self._skipped: Set[str] = set()
+        self._snapshot: Optional[ParamSnapshot] = None
+        self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.add_on_set_parameters_callback(self._validate)
-        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        wall = self._wall
         self.create_timer(p['discovery_period_s'], self._discover, clock=wall)
         self.create_timer(p['poll_period_s'], self._poll, clock=wall)
         self.create_timer(1.0, self._tick, clock=wall)
@@ -108,7 +124,7 @@ class SessionRecorder(Node):
 
     def _session_records(self) -> tuple:
         meta = json.loads(self.get_parameter('session_metadata').value or '{}')
-        head = {'scenario_name': self.get_parameter('scenario_name').value,
+        head = {'scenario_name': self.get_parameter('scenario_name').value, **git_info(),
                 'start_wall_time': datetime.datetime.now(datetime.timezone.utc).isoformat(),
                 'start_ros_time_ns': str(self.get_clock().now().nanoseconds)}
         records: Dict[str, Dict[str, str]] = {}
@@ -134,6 +150,10 @@ class SessionRecorder(Node):
             self.core.start(Path(out), cfg, records, head)
         except (OSError, ValueError) as exc:
             return False, f'cannot start: {exc}'
+        if self.get_parameter('record_node_parameters').value:
+            self._snapshot = ParamSnapshot(self, self.get_parameter('parameter_timeout_s').value,
+                                           lambda n, rec: self.core.add_metadata(f'parameters:{n}', rec),
+                                           exclude=[self.io.get_fully_qualified_name()])
         self._discover()
         return True, f'recording to {out}'
 
@@ -141,6 +161,9 @@ class SessionRecorder(Node):
         """Take what is still queued, close the bag; returns (success, message)."""
         if self.core.recording:
             self._poll()
+        if self._snapshot is not None:
+            self._snapshot.cancel()
+            self._snapshot = None
         w = self.core.stop()
         if w is None:
             return False, 'not recording'
@@ -165,6 +188,8 @@ class SessionRecorder(Node):
         return res
 
     def _discover(self) -> None:
+        if self._snapshot is not None:
+            self._snapshot.poll(self._wall.now().nanoseconds)
         for topic, types in self.get_topic_names_and_types():
             if topic in self._subs or topic in self._skipped or not self.filter.accepts(topic):
                 continue
@@ -212,7 +237,12 @@ class SessionRecorder(Node):
                   p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL) for p in pubs]
         reliable, latched = choose_qos(flags)
         type_hash = str(getattr(pubs[0], 'topic_type_hash', '') or '')
-        return TopicSpec(topic, type_name, build_definition(type_name),
+        try:
+            definition = build_definition(type_name)
+        except MsgDefError as exc:  # recorded anyway, with an empty schema (see module docstring)
+            definition, type_hash = '', ''  # a hash of the real type would make rosbags refuse the bag
+            self.get_logger().warning(f'{topic}: no message definition ({exc}); recording with an empty schema')
+        return TopicSpec(topic, type_name, definition,
                          tuple(qos_to_dict(p.qos_profile) for p in pubs), latched, type_hash), reliable
 
     def _tick(self) -> None:

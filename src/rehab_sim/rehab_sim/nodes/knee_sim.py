@@ -6,28 +6,21 @@ rehab_sim.core.step_gate. The physics lives in rehab_sim.core.knee_simulator.
 """
 from __future__ import annotations
 
-import time
 from typing import Any, Dict, Optional
 
 from geometry_msgs.msg import WrenchStamped
-from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
-from rclpy.time import Time
-from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from std_srvs.srv import Trigger
 
 from rehab_common.core.boundary import stamp_to_ns
-from rehab_common.ros.diagnostics import DiagnosticsReporter
 from rehab_common.ros.main import spin
 from rehab_common.ros.params import ParameterTable, ParamSpec
-from rehab_common.ros.qos import CLOCK_QOS, STREAM_QOS
+from rehab_common.ros.qos import STREAM_QOS
 from rehab_msgs.msg import ActuatorCommand, KneeGroundTruth
 from rehab_sim.core.knee_command import command_torque
 from rehab_sim.core.knee_movement import MovementConfig
 from rehab_sim.core.knee_sim_config import KneeSimConfig
 from rehab_sim.core.knee_simulator import KneeSimulator
-from rehab_sim.core.step_gate import StepGate, StepGateConfig
+from rehab_sim.nodes.stepping import SteppedSimulatorNode
 
 PARAMETERS = (
     ParamSpec('joint_name', 'knee', 'joint name in JointState and ActuatorCommand', read_only=True),
@@ -67,47 +60,23 @@ def build_simulator(v: Dict[str, Any]) -> KneeSimulator:
     return KneeSimulator(config, movement, seed=v['seed'])
 
 
-class KneeSimNode(Node):
+class KneeSimNode(SteppedSimulatorNode):
     """Thin adapter: parameters → KneeSimulator, commands → torque, state → messages."""
 
     def __init__(self) -> None:
         super().__init__('knee_sim')
-        self.params = ParameterTable(self, PARAMETERS, validate=self._check)
-        p = self.params
-        self.sim = build_simulator(p.values)
-        self.joint = p['joint_name']
-        self.gate = StepGate(StepGateConfig(lockstep=p['lockstep'], timeout_s=p['command_timeout_s']))
-        self.diag = DiagnosticsReporter(self)
+        self.params = ParameterTable(self, PARAMETERS, validate=self._check, apply=self.apply_stepping)
+        self.sim = build_simulator(self.params.values)
+        self.joint = self.params['joint_name']
         self.torque_nm = 0.0
-        self.command_ns: Optional[int] = None
-        self.running = False
-        self.finished = False
-        self.wall_start = 0.0
-        self.pub_clock = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
         self.pub_joint = self.create_publisher(JointState, '/joint_states', STREAM_QOS)
         self.pub_force = self.create_publisher(WrenchStamped, '/knee/interaction_force', STREAM_QOS)
         self.pub_truth = self.create_publisher(KneeGroundTruth, '/sim/knee/ground_truth', STREAM_QOS)
         self.create_subscription(ActuatorCommand, '/knee/command', self._on_command, STREAM_QOS)
-        self.create_service(Trigger, '~/start', self._on_start)
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
-        period = self.sim.config.timestep_s * p['control_period_steps']
-        self.timer = self.create_timer(0.01 if p['lockstep'] else period, self._on_timer, clock=steady)
-        self._publish_clock()
-        if not p['start_on_request']:
-            self._start()
+        self.start_stepping(self.sim.config.timestep_s)
 
     def _check(self, v: Dict[str, Any]) -> Optional[str]:
         return None if v['command_timeout_s'] > 0 else 'command_timeout_s: must be > 0'
-
-    def _on_start(self, _request, response):
-        response.success, response.message = (not self.running), ('started' if not self.running else 'already running')
-        self._start()
-        return response
-
-    def _start(self) -> None:
-        if not self.running:
-            self.running, self.wall_start = True, time.monotonic()
-            self._publish_state()
 
     def _on_command(self, msg: ActuatorCommand) -> None:
         torque, reason = command_torque(msg.name, msg.mode, msg.value, self.joint, self.sim.config.torque_limit_nm)
@@ -116,81 +85,35 @@ class KneeSimNode(Node):
             return
         if torque.clamped:
             self.diag.count('clamped_commands')
-        stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
-        self.torque_nm, self.command_ns = torque.value_nm, stamp
-        if self.gate.on_command(stamp, time.monotonic()) and self.params['lockstep']:
-            self._advance()
+        self.torque_nm = torque.value_nm
+        self.command_received(stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec))
 
-    def _on_timer(self) -> None:
-        if not self.running or self.finished:
-            return
-        if self.params['lockstep']:
-            action = self.gate.poll(time.monotonic())
-            if action == 'resend':
-                self._publish_state()
-            elif action == 'miss':
-                self.diag.count('deadline_misses')
-                self._advance()
-            return
-        now_ns = int(round(self.sim.state.time_s * 1e9))
-        stale = self.gate.command_stale(self.command_ns, now_ns)
-        self.diag.set_safe_state('command stream stale: zero torque' if stale else '')
-        self._advance(safe=stale)
+    def sim_time_s(self) -> float:
+        """Simulated time of the current state [s]."""
+        return self.sim.state.time_s
 
-    def _advance(self, safe: bool = False) -> None:
+    def step_physics(self, safe: bool) -> None:
+        """One control tick holding the commanded torque (zero in the safe state)."""
         self.sim.step(0.0 if safe else self.torque_nm, self.params['control_period_steps'])
-        end = self.params['end_time_s']
-        if end > 0 and self.sim.state.time_s >= end - 1e-9:
-            self.finished = True
-            self._publish_state(expect=False)
-            self._report()
-            self.diag.publish()
-            self.get_logger().info(f"finished at {self.sim.state.time_s:.3f} s simulated, real-time factor "
-                                   f"{self.diag.values['real_time_factor']}, "
-                                   f"{self.diag.counters['deadline_misses']} deadline misses")
-            return
-        self._publish_state()
 
-    def _report(self) -> None:
-        wall = time.monotonic() - self.wall_start
-        self.diag.values['real_time_factor'] = f'{self.sim.state.time_s / wall:.4f}' if wall > 0 else 'nan'
-        self.diag.values['sim_time_s'] = f'{self.sim.state.time_s:.3f}'
-        self.diag.counters.setdefault('deadline_misses', 0)
-        self.diag.values['late_commands'] = str(self.gate.late_commands)
-        self.diag.values['finished'] = 'true' if self.finished else 'false'
-        latency = self.gate.latency_percentiles_ms()
-        if latency:
-            self.diag.values['latency_median_ms'], self.diag.values['latency_p99_ms'] = \
-                f'{latency[0]:.4f}', f'{latency[1]:.4f}'
-
-    def _publish_clock(self) -> None:
-        self.pub_clock.publish(ClockMsg(clock=self._stamp()))
-
-    def _stamp(self):
-        return Time(nanoseconds=int(round(self.sim.state.time_s * 1e9))).to_msg()
-
-    def _publish_state(self, expect: bool = True) -> None:
-        s, stamp = self.sim.state, self._stamp()
-        self._publish_clock()
-        js = JointState(name=[self.joint], position=[s.angle_rad], velocity=[s.velocity_rad_s],
-                        effort=[s.motor_torque_applied_nm])
-        js.header.stamp = stamp
-        wrench = WrenchStamped()
-        wrench.header.stamp, wrench.header.frame_id = stamp, f'{self.joint}_cuff'
-        wrench.wrench.force.x = s.interaction_force_n
+    def publish_sample(self, stamp) -> None:
+        """Ground truth, interaction force, then the joint state (the controllers' trigger)."""
+        s = self.sim.state
         truth = KneeGroundTruth(
             human_torque_nm=s.human_torque_nm, desired_angle_rad=s.desired_angle_rad,
             movement_frequency_rad_s=s.movement_frequency_rad_s, movement_phase_rad=s.movement_phase_rad,
             shank_angle_rad=s.shank_angle_rad, interaction_force_true_n=s.interaction_force_true_n,
             motor_torque_applied_nm=s.motor_torque_applied_nm)
         truth.header.stamp = stamp
+        wrench = WrenchStamped()
+        wrench.header.stamp, wrench.header.frame_id = stamp, f'{self.joint}_cuff'
+        wrench.wrench.force.x = s.interaction_force_n
+        js = JointState(name=[self.joint], position=[s.angle_rad], velocity=[s.velocity_rad_s],
+                        effort=[s.motor_torque_applied_nm])
+        js.header.stamp = stamp
         self.pub_truth.publish(truth)
         self.pub_force.publish(wrench)
         self.pub_joint.publish(js)
-        if expect:
-            self.gate.expect(stamp_to_ns(stamp.sec, stamp.nanosec), time.monotonic())
-        if int(s.time_s * 1000) % 1000 == 0:
-            self._report()
 
 
 def main(args=None) -> int:

@@ -13,21 +13,14 @@ Subscribes /lopes/command (rehab_msgs/ActuatorCommand, MODE_MOTOR_VELOCITY or MO
 """
 from __future__ import annotations
 
-import time
-from typing import Any, Dict, Optional
+from typing import Any, Dict
 
-from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
-from rclpy.time import Time
-from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from std_srvs.srv import Trigger
 
 from rehab_common.core.boundary import stamp_to_ns
-from rehab_common.ros.diagnostics import DiagnosticsReporter
 from rehab_common.ros.main import spin
-from rehab_common.ros.params import ParameterTable, ParamSpec
-from rehab_common.ros.qos import CLOCK_QOS, STREAM_QOS
+from rehab_common.ros.params import ParameterTable, ParamSpec, refused_by
+from rehab_common.ros.qos import STREAM_QOS
 from rehab_msgs.msg import ActuatorCommand, SeaState
 from rehab_sim.core.lopes_command import off_command, parse_command
 from rehab_sim.core.lopes_sim_config import LopesSimConfig
@@ -38,7 +31,7 @@ from rehab_sim.core.lopes_simulator import (
     LopesSimulator,
     wearer_joint,
 )
-from rehab_sim.core.step_gate import StepGate, StepGateConfig
+from rehab_sim.nodes.stepping import SteppedSimulatorNode
 
 PARAMETERS = (
     ParamSpec('urdf_path', '', "LOPES URDF; '' = rehab_description's lopes.urdf", read_only=True),
@@ -94,54 +87,28 @@ def resolve_urdf(path: str) -> str:
         raise ValueError(f'urdf_path: not set and rehab_description has none ({err})') from None
 
 
-class LopesSimNode(Node):
+class LopesSimNode(SteppedSimulatorNode):
     """Thin adapter: parameters -> LopesSimulator, commands -> drive references, state -> messages."""
+
+    safe_state_text = 'command stream stale: MODE_OFF (zero spring torque)'
 
     def __init__(self) -> None:
         super().__init__('lopes_sim')
-        self.params = ParameterTable(self, PARAMETERS, validate=self._check, apply=self._apply)
+        self.params = ParameterTable(self, PARAMETERS, validate=refused_by(build_config), apply=self._apply)
         p = self.params
         self.sim = LopesSimulator(build_config(p.values), resolve_urdf(p['urdf_path']), seed=p['seed'])
-        self.gate = StepGate(StepGateConfig(lockstep=p['lockstep'], timeout_s=p['command_timeout_s']))
-        self.diag = DiagnosticsReporter(self)
-        self.command, self.command_ns = off_command(8), None
-        self.running = self.finished = False
-        self.wall_start = 0.0
-        self.pub_clock = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
+        self.command = off_command(8)
         self.pub_joint = self.create_publisher(JointState, '/joint_states', STREAM_QOS)
         self.pub_sea = self.create_publisher(SeaState, '/lopes/sea_state', STREAM_QOS)
         self.pub_cuff = self.create_publisher(JointState, '/lopes/interaction_torques', STREAM_QOS)
         self.pub_truth = self.create_publisher(JointState, '/sim/lopes/ground_truth', STREAM_QOS)
         self.pub_wearer = self.create_publisher(JointState, '/sim/lopes/wearer_joint_states', STREAM_QOS)
         self.create_subscription(ActuatorCommand, '/lopes/command', self._on_command, STREAM_QOS)
-        self.create_service(Trigger, '~/start', self._on_start)
-        period = self.sim.config.timestep_s * p['control_period_steps']
-        self.timer = self.create_timer(0.01 if p['lockstep'] else period, self._on_timer,
-                                       clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.pub_clock.publish(ClockMsg(clock=self._stamp()))
-        if not p['start_on_request']:
-            self._start()
-
-    def _check(self, v: Dict[str, Any]) -> Optional[str]:
-        try:
-            build_config(v)
-        except ValueError as err:
-            return str(err)
-        return None
+        self.start_stepping(self.sim.config.timestep_s)
 
     def _apply(self, v: Dict[str, Any]) -> None:
         self.sim.set_wearer(v['wearer.walking_speed_m_s'], v['wearer.weakness_left'], v['wearer.weakness_right'])
-        self.gate.config = StepGateConfig(lockstep=v['lockstep'], timeout_s=v['command_timeout_s'])
-
-    def _on_start(self, _request, response):
-        response.success, response.message = (not self.running), ('started' if not self.running else 'already running')
-        self._start()
-        return response
-
-    def _start(self) -> None:
-        if not self.running:
-            self.running, self.wall_start = True, time.monotonic()
-            self._publish_state()
+        self.apply_stepping(v)
 
     def _on_command(self, msg: ActuatorCommand) -> None:
         command, reason = parse_command(msg.name, msg.mode, msg.value, ACTUATED_JOINT_NAMES,
@@ -151,59 +118,22 @@ class LopesSimNode(Node):
             return
         if command.clamped:
             self.diag.count('clamped_motor_velocity')
-        stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
-        self.command, self.command_ns = command, stamp
-        if self.gate.on_command(stamp, time.monotonic()) and self.params['lockstep']:
-            self._advance()
+        self.command = command
+        self.command_received(stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec))
 
-    def _on_timer(self) -> None:
-        if not self.running or self.finished:
-            return
-        if self.params['lockstep']:
-            action = self.gate.poll(time.monotonic())
-            if action == 'resend':
-                self._publish_state()
-            elif action == 'miss':
-                self.diag.count('deadline_misses')
-                self._advance()
-            return
-        stale = self.gate.command_stale(self.command_ns, int(round(self.sim.state.time_s * 1e9)))
-        self.diag.set_safe_state('command stream stale: MODE_OFF (zero spring torque)' if stale else '')
-        self._advance(safe=stale)
+    def sim_time_s(self) -> float:
+        """Simulated time of the current state [s]."""
+        return self.sim.state.time_s
 
-    def _advance(self, safe: bool = False) -> None:
+    def step_physics(self, safe: bool) -> None:
+        """One control tick with the last drive references (MODE_OFF in the safe state)."""
         self.sim.step(off_command(8) if safe else self.command, self.params['control_period_steps'])
         if self.sim.state.saturated_ticks:
             self.diag.count('clamped_motor_torque', self.sim.state.saturated_ticks)
-        end = self.params['end_time_s']
-        if end > 0 and self.sim.state.time_s >= end - 1e-9:
-            self.finished = True
-            self._publish_state(expect=False)
-            self._report()
-            self.diag.publish()
-            self.get_logger().info(f"finished at {self.sim.state.time_s:.3f} s simulated, real-time factor "
-                                   f"{self.diag.values['real_time_factor']}, "
-                                   f"{self.diag.counters['deadline_misses']} deadline misses")
-            return
-        self._publish_state()
 
-    def _report(self) -> None:
-        wall, t = time.monotonic() - self.wall_start, self.sim.state.time_s
-        v = self.diag.values
-        v['real_time_factor'] = f'{t / wall:.4f}' if wall > 0 else 'nan'
-        v['sim_time_s'], v['finished'] = f'{t:.3f}', 'true' if self.finished else 'false'
-        v['late_commands'] = str(self.gate.late_commands)
-        self.diag.counters.setdefault('deadline_misses', 0)
-        latency = self.gate.latency_percentiles_ms()
-        if latency:
-            v['latency_median_ms'], v['latency_p99_ms'] = f'{latency[0]:.4f}', f'{latency[1]:.4f}'
-
-    def _stamp(self):
-        return Time(nanoseconds=int(round(self.sim.state.time_s * 1e9))).to_msg()
-
-    def _publish_state(self, expect: bool = True) -> None:
-        s, stamp = self.sim.state, self._stamp()
-        self.pub_clock.publish(ClockMsg(clock=stamp))
+    def publish_sample(self, stamp) -> None:
+        """SEA state, cuff torques, ground truth, wearer joints, then the joint state (the trigger)."""
+        s = self.sim.state
         sea = SeaState(name=list(ACTUATED_JOINT_NAMES), motor_angle_rad=s.motor_angle_rad.tolist(),
                        motor_velocity_rad_s=s.motor_velocity_rad_s.tolist(),
                        spring_deflection_rad=s.spring_deflection_rad.tolist(),
@@ -224,10 +154,6 @@ class LopesSimNode(Node):
                         velocity=s.joint_velocity.tolist(), effort=s.joint_effort.tolist())
         js.header.stamp = stamp
         self.pub_joint.publish(js)
-        if expect:
-            self.gate.expect(stamp_to_ns(stamp.sec, stamp.nanosec), time.monotonic())
-        if int(round(s.time_s * 1000)) % 1000 == 0:
-            self._report()
 
 
 def main(args=None) -> int:

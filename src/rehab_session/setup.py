@@ -1,3 +1,4 @@
+"""ament_python setup for rehab_session."""
 from setuptools import find_packages, setup
 
 package_name = 'rehab_session'

@@ -1,10 +1,10 @@
 """Crash recovery and CLI error handling (pure; CLIs run as subprocesses)."""
 
 import os
+from pathlib import Path
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 from rclpy.serialization import serialize_message

@@ -2,16 +2,16 @@
 
 import errno
 import io
-import sys
 from pathlib import Path
+import sys
 
-import pytest
-import yaml
 from mcap.reader import make_reader
+import pytest
 from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
+import yaml
 
 from rehab_session.core.bag_metadata import qos_profile
 from rehab_session.core.bag_reader import BagReader

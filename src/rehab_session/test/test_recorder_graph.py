@@ -3,12 +3,12 @@
 import hashlib
 import json
 import os
+from pathlib import Path
 import random
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 from rosbags.highlevel import AnyReader

@@ -5,18 +5,18 @@ hidden) but a PYTHONPATH that still has the rehab_msgs Python module (raw subscr
 """
 
 import os
+from pathlib import Path
 import random
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import rclpy
 import rclpy.executors
 from rclpy.qos import QoSProfile
-from rehab_msgs.msg import OscillatorState
 
+from rehab_msgs.msg import OscillatorState
 from rehab_session.cli.analyze import main as analyze
 from rehab_session.core.bag_reader import BagReader
 from rehab_session.core.provenance import git_info

@@ -1,16 +1,15 @@
 """Pure tests of core.msgdefs: the rosbag2 ros2msg schema text."""
 
+from pathlib import Path
 import re
 import subprocess
 import sys
-from pathlib import Path
 
-import pytest
 from mcap_ros2._dynamic import generate_dynamic
+import pytest
 from rosbags.typesys import get_types_from_msg
 
-from rehab_session.core.msgdefs import (SEPARATOR, MsgDefError, build_definition,
-                                        field_dependencies, split_type)
+from rehab_session.core.msgdefs import SEPARATOR, MsgDefError, build_definition, field_dependencies, split_type
 
 PREFIX = [Path(sys.prefix)]
 SHARE = Path(sys.prefix) / 'share'

@@ -1,20 +1,20 @@
 """Node-level test: load, services start/split/stop, parameter validation, diagnostics, sim-time stamps, SIGTERM."""
 
 import os
+from pathlib import Path
 import random
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
-import rclpy
-import rclpy.executors
-import rclpy.time
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
+import rclpy
+import rclpy.executors
 from rclpy.qos import QoSProfile
+import rclpy.time
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -52,7 +52,8 @@ def call(ex, client, req, timeout=10.0):
 def test_services_params_diagnostics_simtime_sigterm(tmp_path):
     domain = random.randint(100, 200)
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), RMW_IMPLEMENTATION='rmw_fastrtps_cpp',
-               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', AMENT_PREFIX_PATH=os.environ.get('AMENT_PREFIX_PATH', sys.prefix),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               AMENT_PREFIX_PATH=os.environ.get('AMENT_PREFIX_PATH', sys.prefix),
                PYTHONPATH=str(PKG))
     bag, tag = tmp_path / 'bag', f'p{random.randint(0, 10**6)}'
     rec = subprocess.Popen([sys.executable, '-m', 'rehab_session.nodes.session_recorder', '--ros-args',

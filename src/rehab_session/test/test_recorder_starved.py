@@ -7,12 +7,12 @@ topic queues ~1500 messages: more than the old keep-last depth of 1000, less tha
 
 import json
 import os
+from pathlib import Path
 import random
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 from rehab_session.core.bag_reader import BagReader
 

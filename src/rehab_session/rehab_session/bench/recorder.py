@@ -56,7 +56,6 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--no-docs', action='store_true', help='do not write docs/benchmarks.md')
     args = ap.parse_args(argv)
     from rehab_scenarios.bench.report import machine_line, write_section
-
     from rehab_session.bench.analysis import synthesise
     from rehab_session.core.bag_reader import BagReader
     tmp = Path(tempfile.mkdtemp(prefix='rehab_recbench_'))

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from collections import Counter
 from pathlib import Path
+import sys
 from typing import List, Optional
 
 from rehab_session.core.bag_reader import BagError, BagReader

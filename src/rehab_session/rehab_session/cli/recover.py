@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
+import sys
 from typing import List, Optional
 
 from rehab_session.core.bag_reader import BagError

@@ -7,8 +7,8 @@ metadata.yaml (v9) and a YAML string in the MCAP channel metadata, as rosbag2 do
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
+import os
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Sequence
 

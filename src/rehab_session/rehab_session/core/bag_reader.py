@@ -6,14 +6,14 @@ sorted by their number. Every failure is a :class:`BagError` with a one-line mes
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from pathlib import Path
+import re
 from typing import Any, Dict, Iterator, List, Optional, Sequence
 
-import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+import yaml
 
 
 class BagError(Exception):

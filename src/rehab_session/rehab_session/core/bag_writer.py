@@ -19,8 +19,8 @@ Payloads are stored byte-for-byte as received. The seeds say nothing about loggi
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
+import os
 from pathlib import Path
 from typing import Any, BinaryIO, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 

@@ -19,6 +19,7 @@ class TrackedFile:
         self.pos = 0
 
     def write(self, data: bytes) -> int:
+        """Write all of `data`; on OSError cut the file back to where this write began."""
         start, view = self.pos, memoryview(data)
         try:
             while view:
@@ -36,9 +37,11 @@ class TrackedFile:
         return len(data)
 
     def tell(self) -> int:
+        """Bytes written so far."""
         return self.pos
 
     def flush(self) -> None:
+        """Flush the underlying file."""
         self.raw.flush()
 
 

@@ -10,8 +10,8 @@ The seeds are silent on storage; the format follows rosbag2 (our choice).
 from __future__ import annotations
 
 import os
-import re
 from pathlib import Path
+import re
 from typing import Dict, List, Optional, Sequence, Tuple
 
 SEPARATOR = '=' * 80

@@ -13,9 +13,9 @@ and takes every queued message once more before closing the bag.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from pathlib import Path
+import re
 from typing import Dict, List, Optional, Pattern, Sequence, Tuple
 
 from .bag_writer import BagWriter, BagWriterConfig, TopicSpec

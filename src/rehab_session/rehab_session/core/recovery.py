@@ -9,9 +9,9 @@ copied unchanged. ``metadata.yaml`` is regenerated from what was recovered.
 
 from __future__ import annotations
 
-import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
+import shutil
 from typing import Dict, List
 
 from mcap.records import Channel, Chunk, Message, Metadata, Schema

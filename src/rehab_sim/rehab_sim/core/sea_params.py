@@ -21,6 +21,19 @@ Assumptions (NOT from the source, which gives no limits, see spec §6 item 9):
   2.3 kg (B/F) from Table A.2; stiffness 2 k_s = 7960 N/m for L/R (two-spring reading of
   Table A.2) and the same, assumed, for B/F (no data); v, P_i, I_i and the limits scaled by
   m_A / J_A so the drive loop has the same time constant as on the rotary joints.
+
+Non-ideal transmission (spec SEA-P4), all OFF by default and all NOT from the source (the
+thesis names "high friction and stick-slip in the Bowden cables, as well as play in the
+transmission" (§2.1) and peak torques "probably due to backlash and stick-slip" (§2.4.1) but
+gives no values; App. A: motor -> Bowden cable -> pre-tensioned spring pair -> joint):
+
+- coulomb_friction_nm / static_friction_nm: motor-side Coulomb friction (the cable friction
+  lumped at the motor) with an optional higher breakaway (static) level -> stick-slip.
+- backlash_rad: total play width b between motor and spring (zero-torque band |d| <= b/2).
+- cable_stiffness_nm_per_rad: massless Bowden-cable compliance in series with the spring
+  (math.inf = rigid cable).
+- spring_preload_deflection_rad: deflection at which one of the two pre-tensioned antagonistic
+  springs goes slack, beyond which the stiffness drops to K/2 (math.inf = never).
 """
 
 from __future__ import annotations
@@ -66,6 +79,19 @@ class SeaJointParams:
     load_model: str = LOAD_PRESCRIBED            # "prescribed" (angle input) or "inertia"
     load_inertia_kg_m2: float = 0.0              # J_e, used when load_model == "inertia"
     load_viscous_nm_s_per_rad: float = 0.0       # load-side damping, "inertia" only
+    # non-ideal transmission, spec SEA-P4: NOT from the source, off by default
+    coulomb_friction_nm: float = 0.0             # motor-side kinetic Coulomb friction, Nm
+    static_friction_nm: float = 0.0              # breakaway friction, Nm (0: = Coulomb level)
+    backlash_rad: float = 0.0                    # total play width between motor and spring
+    cable_stiffness_nm_per_rad: float = math.inf  # Bowden cable in series (inf = rigid)
+    spring_preload_deflection_rad: float = math.inf  # one spring slack beyond this (inf = never)
+
+    @property
+    def has_transmission_effects(self) -> bool:
+        """True if any SEA-P4 non-ideality (friction, play, cable, preload) is enabled."""
+        return (self.coulomb_friction_nm > 0.0 or self.static_friction_nm > 0.0
+                or self.backlash_rad > 0.0 or math.isfinite(self.cable_stiffness_nm_per_rad)
+                or math.isfinite(self.spring_preload_deflection_rad))
 
     def __post_init__(self) -> None:
         _positive("motor_inertia_kg_m2", self.motor_inertia_kg_m2)
@@ -81,6 +107,16 @@ class SeaJointParams:
                 f"got {self.load_model!r}")
         _nonnegative("load_inertia_kg_m2", self.load_inertia_kg_m2)
         _nonnegative("load_viscous_nm_s_per_rad", self.load_viscous_nm_s_per_rad)
+        _nonnegative("coulomb_friction_nm", self.coulomb_friction_nm)
+        _nonnegative("static_friction_nm", self.static_friction_nm)
+        if 0.0 < self.static_friction_nm < self.coulomb_friction_nm:
+            raise ValueError("static_friction_nm must be 0 or >= coulomb_friction_nm, got "
+                             f"{self.static_friction_nm!r} < {self.coulomb_friction_nm!r}")
+        _nonnegative("backlash_rad", self.backlash_rad)
+        for name in ("cable_stiffness_nm_per_rad", "spring_preload_deflection_rad"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and value > 0.0):   # inf allowed (= off)
+                raise ValueError(f"{name} must be > 0 (math.inf = off), got {value!r}")
         if self.load_model == LOAD_INERTIA and self.load_inertia_kg_m2 <= 0.0:
             raise ValueError(
                 "load_inertia_kg_m2 must be > 0 when load_model is 'inertia', "

@@ -17,17 +17,59 @@ Design choices (the seed is silent; see also sea_params.py):
   test); or "inertia" -- a mass J_e with damping b_e and an external torque,
   J_e dw_L/dt = tau_L - b_e w_L + tau_ext (thesis §2.3.1).
 - Integration: fixed-step semi-implicit Euler, deterministic, no wall clock.
+- Non-ideal transmission (spec SEA-P4, NOT from the source, off by default; parameters in
+  sea_params.SeaJointParams): if any joint enables one, every tick takes the substep path
+  _substeps_nonideal (the linear tick map is skipped), with
+  * tau_L = transmission_torque(phi_A - phi_L): play, cable and spring pair in series
+    (massless), so the measured spring torque still equals the load torque;
+  * motor-side Coulomb friction with breakaway level, integrated implicitly per substep
+    (w* = w + h/J_A (tau_A - v w - tau_L); |w*| <= h F/J_A -> w = 0 (stick), else
+    w = w* - sign(w*) h F/J_A; F = static level while stuck, Coulomb level while sliding).
+  With every effect off the code path and the results are bit-for-bit those of the ideal plant.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Dict, Optional, Tuple
+from typing import Dict, Optional, Tuple, Union
 
 import numpy as np
 
 from .sea_params import LOAD_INERTIA, SeaPlantConfig
+
+
+ArrayLike = Union[float, np.ndarray]
+
+
+def transmission_torque(deflection_rad: ArrayLike, stiffness_nm_per_rad: ArrayLike,
+                        backlash_rad: ArrayLike = 0.0,
+                        cable_stiffness_nm_per_rad: ArrayLike = math.inf,
+                        preload_deflection_rad: ArrayLike = math.inf
+                        ) -> Tuple[np.ndarray, np.ndarray]:
+    """Static torque of play + Bowden cable + pre-tensioned spring pair in series (SEA-P4).
+
+    Not from the source (spec SEA-P4). With all effects off it is tau_L = K d of eq. (2.3).
+    Massless series elements: the play b takes up |d| <= b/2 without torque; then the cable
+    (K_c) and the spring pair (K while |spring deflection| <= d_0, K/2 beyond, one spring
+    slack) share the torque. Args (broadcastable):
+        deflection_rad: d = phi_A - phi_L, rad. stiffness_nm_per_rad: K, Nm/rad.
+        backlash_rad: total play width b, rad. cable_stiffness_nm_per_rad: K_c (inf = rigid).
+        preload_deflection_rad: d_0, spring deflection where one spring goes slack (inf = never).
+    Returns:
+        (tau_L in Nm, spring deflection in rad as the spring sensor sees it).
+    """
+    d = np.asarray(deflection_rad, dtype=float)
+    k = np.asarray(stiffness_nm_per_rad, dtype=float)
+    a = np.maximum(np.abs(d) - 0.5 * np.asarray(backlash_rad, dtype=float), 0.0)
+    inv_kc = 1.0 / np.asarray(cable_stiffness_nm_per_rad, dtype=float)
+    c1, c2 = 1.0 / k + inv_kc, 2.0 / k + inv_kc        # series compliances, rad/Nm
+    tk = k * np.asarray(preload_deflection_rad, dtype=float)    # torque at the knee, Nm
+    a_k = tk * c1                                       # total deflection at the knee, rad
+    mag = np.minimum(a, a_k) / c1 + np.maximum(a - a_k, 0.0) / c2
+    spring = np.minimum(mag, tk) / k + np.maximum(mag - tk, 0.0) * (2.0 / k)
+    sgn = np.sign(d)
+    return sgn * mag, sgn * spring
 
 
 @dataclass
@@ -71,6 +113,20 @@ class SeaPlant:
         je = arr("load_inertia_kg_m2")
         self._inv_je = np.where(self._inertia, 1.0 / np.where(je > 0, je, 1.0), 0.0)
         self._be = arr("load_viscous_nm_s_per_rad")
+        # SEA-P4 non-ideal transmission (off by default, see module doc)
+        self._nonideal = any(j.has_transmission_effects for j in js)
+        self._fc = arr("coulomb_friction_nm")
+        self._fs = np.maximum(arr("static_friction_nm"), self._fc)
+        self._backlash = arr("backlash_rad")
+        self._kc = arr("cable_stiffness_nm_per_rad")
+        self._d0 = arr("spring_preload_deflection_rad")
+        self._stuck = np.zeros(len(js), dtype=bool)
+        inv_kc = 1.0 / self._kc
+        self._half_b = 0.5 * self._backlash
+        self._k1 = 1.0 / (1.0 / self._k + inv_kc)          # series stiffness below the knee
+        self._k2 = 1.0 / (2.0 / self._k + inv_kc)          # ... with one spring slack
+        self._a_knee = self._k * self._d0 / self._k1        # total deflection at the knee, rad
+        self._ft = np.where(self._fc > 0, self._fc, 0.0)    # friction level buffer, Nm
         n = self.n_joints
         # augmented vector [phi_A, w_A, z, phi_L, w_L, w_ref, tau_ext]; states are views
         self._xaug = np.zeros(7 * n)
@@ -110,6 +166,7 @@ class SeaPlant:
         self._w_l[:] = 0.0
         self._z[:] = 0.0
         self._tau[:] = 0.0
+        self._stuck[:] = self._fs > 0.0           # at rest: breakaway needed first
         self._publish(np.zeros(self.n_joints, dtype=bool), np.zeros(self.n_joints, dtype=bool))
 
     def _vec(self, x: np.ndarray, name: str) -> np.ndarray:
@@ -160,6 +217,9 @@ class SeaPlant:
         vclamp = self._wref != wref
         n_sub = max(1, int(math.ceil(dt_s / self.config.substep_s - 1e-9)))
         h = dt_s / n_sub
+        if self._nonideal:
+            self._publish(self._substeps_nonideal(n_sub, h, text), vclamp)
+            return self.output
         # fast path: the tick map of n_sub linear substeps, exact while unsaturated
         phi_map = self._tick_map(n_sub, h)
         n = self.n_joints
@@ -207,6 +267,50 @@ class SeaPlant:
             phi_l += h * w_l
         return sat_any
 
+    def _transmission(self, deflection_rad: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        return transmission_torque(deflection_rad, self._k, self._backlash, self._kc, self._d0)
+
+    def _substeps_nonideal(self, n_sub: int, h: float, text: np.ndarray) -> np.ndarray:
+        """Substeps with SEA-P4 effects: _substeps plus play/cable/preload and friction.
+
+        Scalar Python per joint (our choice): for N <= 8 joints this is ~10x faster than
+        ~35 small numpy operations per substep. Same recursion and anti-windup as _substeps.
+        """
+        sat_any = np.zeros(self.n_joints, dtype=bool)
+        for j in range(self.n_joints):
+            phi_a, w_a, z = float(self._phi_a[j]), float(self._w_a[j]), float(self._z[j])
+            phi_l, w_l = float(self._phi_l[j]), float(self._w_l[j])
+            wref, pi, hii, tmax = float(self._wref[j]), self._pi[j], h * self._ii[j], self._tmax[j]
+            hb, ak, k1, k2 = self._half_b[j], self._a_knee[j], self._k1[j], self._k2[j]
+            hj, v, fc, fs = h * self._inv_ja[j], self._v[j], self._fc[j], self._fs[j]
+            g, be, te = h * self._inv_je[j], self._be[j], float(text[j])
+            stuck, sat, tau = bool(self._stuck[j]), False, 0.0
+            for _ in range(n_sub):
+                e = wref - w_a
+                raw = pi * e + z                              # unsaturated tau_A
+                tau = min(max(raw, -tmax), tmax)
+                if tau != raw:
+                    sat = True
+                    if raw * e <= 0.0:
+                        z += hii * e
+                else:
+                    z += hii * e
+                d = phi_a - phi_l                             # play + cable + spring pair
+                a = max(abs(d) - hb, 0.0)
+                mag = min(a, ak) * k1 + max(a - ak, 0.0) * k2
+                tau_l = math.copysign(mag, d) if a > 0.0 else 0.0
+                w_star = w_a + hj * (tau - v * w_a - tau_l)    # friction-free update
+                thr = hj * (fs if stuck else fc)              # implicit Coulomb friction
+                stuck = thr > 0.0 and abs(w_star) <= thr
+                w_a = 0.0 if stuck else w_star - math.copysign(thr, w_star)
+                phi_a += h * w_a
+                w_l += g * (tau_l - be * w_l + te)
+                phi_l += h * w_l
+            self._phi_a[j], self._w_a[j], self._z[j] = phi_a, w_a, z
+            self._phi_l[j], self._w_l[j] = phi_l, w_l
+            self._tau[j], self._stuck[j], sat_any[j] = tau, stuck, sat
+        return sat_any
+
     def _tick_map(self, n_sub: int, h: float) -> np.ndarray:
         """Matrix (5N x 7N) of n_sub unsaturated substeps: exactly the _substeps recursion.
 
@@ -239,8 +343,12 @@ class SeaPlant:
         o = self.output
         o.motor_angle_rad[:] = self._phi_a
         o.motor_velocity_rad_s[:] = self._w_a
-        np.subtract(self._phi_a, self._phi_l, out=o.spring_deflection_rad)
-        np.multiply(self._k, o.spring_deflection_rad, out=o.spring_torque_nm)
+        if self._nonideal:
+            o.spring_torque_nm[:], o.spring_deflection_rad[:] = self._transmission(
+                self._phi_a - self._phi_l)
+        else:
+            np.subtract(self._phi_a, self._phi_l, out=o.spring_deflection_rad)
+            np.multiply(self._k, o.spring_deflection_rad, out=o.spring_torque_nm)
         o.joint_angle_rad[:] = self._phi_l
         o.joint_velocity_rad_s[:] = self._w_l
         o.motor_torque_nm[:] = self._tau

@@ -17,6 +17,7 @@ import time
 from typing import Any, Dict, List, Optional
 
 import rclpy
+from rclpy.signals import SignalHandlerOptions
 
 from rehab_scenarios.overrides import OverrideError, merged_parameters, parse_overrides
 from rehab_scenarios.processes import NodeProcess, stop_all
@@ -70,7 +71,9 @@ class ScenarioRun:
     def execute(self) -> int:
         """Run the graph; return 0 on success, 1 on failure, 130 on Ctrl-C."""
         self.out.mkdir(parents=True, exist_ok=True)
-        rclpy.init(args=None)
+        # Ctrl-C must reach this code as KeyboardInterrupt with rclpy still usable, so the nodes
+        # are stopped in order and the recorder closes its bag: no rclpy signal handler here.
+        rclpy.init(args=None, signal_handler_options=SignalHandlerOptions.NO)
         from rehab_scenarios.graph import GraphWatcher  # after init: it creates a node
         watcher = GraphWatcher(self.scenario.simulator)
         code = 0

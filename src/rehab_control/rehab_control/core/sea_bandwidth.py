@@ -10,6 +10,17 @@ Design choices (documented here, thesis silent):
   None if |H(0)| < 1/sqrt(2) or the loop is unstable.
 - Phase is the continuous (unwrapped from w = 0) phase: the sum of the arguments
   of (jw - zero) minus those of (jw - pole); exact continuity for a stable loop.
+
+Discrete 1 kHz loop (spec SEA-C4, our model of what rehab_sim/rehab_control execute):
+- discrete_force_frf: the plant (2.3) with the drive's continuous inner PI of (2.7)
+  (run at 10 kHz in the simulator, i.e. quasi-continuous) is discretised exactly with a
+  zero-order hold on w_A,ref over one period T (matrix exponential); the outer G_PID,o is the
+  difference equation of SeaTorqueController (forward-Euler integrator I_o T/(z - 1),
+  backward-Euler filtered D term D_o (1 - z^-1)/((T_D + T) - T_D z^-1)); tau_L is sampled at the
+  tick start and the command applies at once (no computation delay). H(e^{jwT}) = PC/(1 + PC).
+- delayed_force_frf: the continuous (2.7) loop with e^{-s tau} in series with G_PID,o. The ZOH
+  acts like a half-sample delay, tau = T/2 (e^{-sT/2} times a sinc gain ~ 1 below 50 Hz), so
+  tau = T/2 approximates the discrete loop; tau = 0 gives force_tf.
 """
 from __future__ import annotations
 
@@ -21,6 +32,11 @@ import numpy as np
 
 from rehab_control.core import exact_poly as ep
 from rehab_control.core.sea_linear import CascadeGains, SeaPlant, force_tf
+
+try:        # scipy is an exec_depend of rehab_control; the import stays local to this use
+    from scipy.linalg import expm as _expm
+except ImportError:  # pragma: no cover
+    _expm = None
 
 
 @dataclass(frozen=True)
@@ -80,3 +96,87 @@ def force_bandwidth(plant: SeaPlant, gains: CascadeGains) -> ForceBandwidth:
     phase = float(force_phase_deg(plant, gains, np.array([w_bw]))[0]) if w_bw else None
     return ForceBandwidth(None if w_bw is None else w_bw / (2 * math.pi), phase,
                           float(20 * np.log10(g[k])), float(w[k] / (2 * math.pi)), dc)
+
+
+def _drive_state_space(plant: SeaPlant, gains: CascadeGains) -> tuple[np.ndarray, np.ndarray]:
+    """Continuous (A, B) of plant (2.3) + v with the inner PI of (2.7), input w_A,ref.
+
+    State [phi_A, w_A, z] (z: drive integrator, Nm), plus the T_d velocity filter state
+    when td_s > 0; joint restrained (phi_L = 0), output tau_L = K phi_A.
+    """
+    k, ja, v = plant.stiffness_nm_rad, plant.motor_inertia_kg_m2, plant.friction_nm_s_rad
+    pi, ii, td = gains.p_i, gains.i_i, gains.td_s
+    if td > 0.0:   # measured velocity w_f: T_d dw_f/dt = w_A - w_f
+        a = np.array([[0.0, 1.0, 0.0, 0.0],
+                      [-k / ja, -v / ja, 1.0 / ja, -pi / ja],
+                      [0.0, 0.0, 0.0, -ii],
+                      [0.0, 1.0 / td, 0.0, -1.0 / td]])
+        b = np.array([0.0, pi / ja, ii, 0.0])
+    else:
+        a = np.array([[0.0, 1.0, 0.0], [-k / ja, -(v + pi) / ja, 1.0 / ja], [0.0, -ii, 0.0]])
+        b = np.array([0.0, pi / ja, ii])
+    return a, b
+
+
+def discrete_force_frf(plant: SeaPlant, gains: CascadeGains, freqs_hz: np.ndarray,
+                       period_s: float = 0.001) -> np.ndarray:
+    """FRF tau_L/tau_L,ref of the sampled loop at z = e^{j 2 pi f T} (spec SEA-C4).
+
+    Implements thesis eq. (2.3) + (2.7) with the outer G_PID,o of (2.5) as the difference
+    equation of SeaTorqueController and a ZOH on w_A,ref (module doc).
+    Args:
+        plant: linear SEA plant (K, J_A, v; J_e irrelevant, joint restrained).
+        gains: cascade gains (d_o with t_s = T of the D filter).
+        freqs_hz: frequencies, Hz, below the Nyquist frequency 1/(2T).
+        period_s: controller period T, s.
+    Returns:
+        Complex FRF (dimensionless), same shape as freqs_hz.
+    """
+    if not (math.isfinite(period_s) and period_s > 0.0):
+        raise ValueError(f"period_s must be finite and > 0, got {period_s!r}")
+    if _expm is None:  # pragma: no cover
+        raise RuntimeError("discrete_force_frf needs scipy")
+    f = np.asarray(freqs_hz, dtype=float)
+    if np.any(f < 0.0) or np.any(f >= 0.5 / period_s):
+        raise ValueError(f"freqs_hz must be in [0, {0.5 / period_s}) Hz")
+    a, b = _drive_state_space(plant, gains)
+    n = a.shape[0]
+    aug = np.zeros((n + 1, n + 1))
+    aug[:n, :n], aug[:n, n] = a, b
+    m = _expm(aug * period_s)                       # exact ZOH discretisation
+    ad, bd = m[:n, :n], m[:n, n]
+    c = np.zeros(n)
+    c[0] = plant.stiffness_nm_rad                   # tau_L = K phi_A
+    z = np.exp(2j * np.pi * f * period_s)
+    eye = np.eye(n)
+    p = np.array([c @ np.linalg.solve(zk * eye - ad, bd) for zk in z.ravel()]).reshape(z.shape)
+    t = period_s
+    ctl = gains.p_o + gains.i_o * t / (z - 1.0) if gains.i_o else gains.p_o + 0.0 * z
+    if gains.d_o:
+        ctl = ctl + gains.d_o * (1.0 - 1.0 / z) / ((gains.t_s + t) - gains.t_s / z)
+    loop = p * ctl
+    return loop / (1.0 + loop)
+
+
+def delayed_force_frf(plant: SeaPlant, gains: CascadeGains, freqs_hz: np.ndarray,
+                      delay_s: float) -> np.ndarray:
+    """Continuous (2.7) loop with a delay e^{-s tau} after G_PID,o, at s = j 2 pi f.
+
+    Implements thesis eq. (2.3) + (2.7): H = K G_i G_o D / (J_A s^2 + v s + K + G_i s F
+    + K G_i G_o D), F = 1/(T_d s + 1), D = e^{-s tau}; tau = T/2 models the ZOH (SEA-C4),
+    tau = 0 is force_tf.
+    Args:
+        plant, gains: as force_tf. freqs_hz: frequencies, Hz. delay_s: tau, s (>= 0).
+    Returns:
+        Complex FRF (dimensionless).
+    """
+    if not (math.isfinite(delay_s) and delay_s >= 0.0):
+        raise ValueError(f"delay_s must be finite and >= 0, got {delay_s!r}")
+    s = 2j * np.pi * np.asarray(freqs_hz, dtype=float)
+    g = gains
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gi = g.p_i + g.i_i / s
+        go = g.p_o + g.i_o / s + g.d_o * s / (g.t_s * s + 1.0)
+    k, ja, v = plant.stiffness_nm_rad, plant.motor_inertia_kg_m2, plant.friction_nm_s_rad
+    loop = k * gi * go * np.exp(-s * delay_s)
+    return loop / (ja * s ** 2 + v * s + k + gi * s / (g.td_s * s + 1.0) + loop)

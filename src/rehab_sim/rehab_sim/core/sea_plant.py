@@ -38,7 +38,6 @@ import numpy as np
 
 from .sea_params import LOAD_INERTIA, SeaPlantConfig
 
-
 ArrayLike = Union[float, np.ndarray]
 
 

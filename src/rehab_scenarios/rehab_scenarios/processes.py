@@ -1,10 +1,12 @@
 """Start and stop the nodes of a graph as separate processes, the way `ros2 run` would."""
 from __future__ import annotations
 
+import ctypes
 import os
 from pathlib import Path
 import signal
 import subprocess
+import sys
 import time
 from typing import Any, Dict, List, Optional
 
@@ -19,6 +21,12 @@ def executable_path(package: str, executable: str) -> Path:
         if prefix and candidate.is_file():
             return candidate
     raise FileNotFoundError(f'no executable {executable!r} in package {package!r} (run scripts/setup)')
+
+
+def _die_with_parent() -> None:
+    """In the child: get SIGTERM when the runner dies, so no node outlives a crashed runner (Linux)."""
+    if sys.platform.startswith('linux'):
+        ctypes.CDLL('libc.so.6', use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
 
 
 class NodeProcess:
@@ -40,7 +48,8 @@ class NodeProcess:
         """Launch in its own process group so Ctrl-C on the runner is forwarded deliberately."""
         log = open(self.log_path, 'wb')
         self.process = subprocess.Popen(self.command, stdout=log, stderr=subprocess.STDOUT,
-                                        stdin=subprocess.DEVNULL, start_new_session=True)
+                                        stdin=subprocess.DEVNULL, start_new_session=True,
+                                        preexec_fn=_die_with_parent)
         log.close()
 
     def alive(self) -> bool:

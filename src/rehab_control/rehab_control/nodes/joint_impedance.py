@@ -15,8 +15,8 @@ from typing import Any, Dict, Optional
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from rehab_common.core.boundary import JointSampleMapper, stamp_to_ns
 from rehab_common.ros.diagnostics import DiagnosticsReporter
+from rehab_common.ros.intake import JointStateIntake
 from rehab_common.ros.main import spin
 from rehab_common.ros.params import ParameterTable, ParamSpec
 from rehab_common.ros.qos import STREAM_QOS
@@ -90,8 +90,8 @@ class JointImpedanceNode(Node):
         self.diag = DiagnosticsReporter(self)
         self.params = ParameterTable(self, PARAMETERS, validate=config_problem, apply=self._apply)
         self.joints = list(self.params['joints'])
-        self.mapper = JointSampleMapper(self.joints)
-        self.hold, self.t0_ns, self.last_ns = None, None, -1
+        self.intake = JointStateIntake(self.joints, self.diag)
+        self.hold, self.t0_ns = None, None
         self._apply(self.params.values)
         self.pub = self.create_publisher(SeaReference, '/lopes/torque_reference', STREAM_QOS)
         self.create_subscription(JointState, '/joint_states', self._on_joint_state, STREAM_QOS)
@@ -108,17 +108,11 @@ class JointImpedanceNode(Node):
                                       f"{v['stiffness_nm_rad']} Nm/rad (thesis §2.5): {check.reason}")
 
     def _on_joint_state(self, msg: JointState) -> None:
-        reason = self.mapper.map(msg.name, msg.position, msg.velocity)
-        if reason:
-            self.diag.drop('joint_state', reason)
+        stamp = self.intake.accept(msg)
+        if stamp is None:
             return
-        stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
-        if stamp <= self.last_ns:
-            self.diag.count('repeated_states')
-            return
-        self.last_ns = stamp
         if self.hold is None:
-            self.hold, self.t0_ns = self.mapper.position.copy(), stamp
+            self.hold, self.t0_ns = self.intake.position.copy(), stamp
         self.pub.publish(self._reference(stamp + int(self.v['lead_s'] * 1e9)))
 
     def _reference(self, stamp_ns: int) -> SeaReference:

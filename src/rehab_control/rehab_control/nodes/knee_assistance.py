@@ -13,9 +13,10 @@ from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from rehab_common.core.boundary import JointSampleMapper, first_non_finite, stamp_to_ns
+from rehab_common.core.boundary import first_non_finite, stamp_to_ns
 from rehab_common.core.tick_sync import Tick, TickSync
 from rehab_common.ros.diagnostics import DiagnosticsReporter
+from rehab_common.ros.intake import JointStateIntake
 from rehab_common.ros.main import spin
 from rehab_common.ros.params import ParameterTable, ParamSpec, refused_by
 from rehab_common.ros.qos import STREAM_QOS
@@ -70,12 +71,11 @@ class KneeAssistanceNode(Node):
         p = self.params
         self.core = KneeAssistance(controller_config(p.values))
         self.joint = p['joint_name']
-        self.mapper = JointSampleMapper([self.joint])
         self.sync = TickSync(('force', 'oscillator'), exact=p['sync'] == 'exact',
                              timeout_ns=int(p['input_timeout_s'] * 1e9))
         self._apply(p.values)
-        self.last_ns = -1
         self.diag = DiagnosticsReporter(self)
+        self.intake = JointStateIntake([self.joint], self.diag)
         self.pub_cmd = self.create_publisher(ActuatorCommand, '/knee/command', STREAM_QOS)
         self.pub_terms = self.create_publisher(KneeAssistanceTerms, '/knee_assistance/terms', STREAM_QOS)
         self.create_subscription(JointState, '/joint_states', self._on_joint_state, STREAM_QOS)
@@ -91,16 +91,10 @@ class KneeAssistanceNode(Node):
         self.sync.required = {'force', 'oscillator'} if v['mode'] == 'assist' else {'force'}
 
     def _on_joint_state(self, msg: JointState) -> None:
-        reason = self.mapper.map(msg.name, msg.position, msg.velocity)
-        if reason:
-            self.diag.drop('joint_state', reason)
+        stamp = self.intake.accept(msg)
+        if stamp is None:
             return
-        stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
-        if stamp <= self.last_ns:
-            self.diag.count('repeated_states')
-            return
-        self.last_ns = stamp
-        state = (float(self.mapper.position[0]), float(self.mapper.velocity[0]))
+        state = (float(self.intake.position[0]), float(self.intake.velocity[0]))
         self._compute(self.sync.push_state(stamp, state))
 
     def _on_force(self, msg: WrenchStamped) -> None:

@@ -20,8 +20,8 @@ import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from rehab_common.core.boundary import JointSampleMapper, stamp_to_ns
 from rehab_common.ros.diagnostics import DiagnosticsReporter
+from rehab_common.ros.intake import JointStateIntake
 from rehab_common.ros.main import spin
 from rehab_common.ros.params import ParameterTable, ParamSpec
 from rehab_common.ros.qos import STREAM_QOS
@@ -87,9 +87,9 @@ class VmcNode(Node):
         from rehab_description.lopes_model import LOPES_JOINT_NAMES, LopesModel
         self.diag = DiagnosticsReporter(self)
         self.model = LopesModel()   # rehab_description's lopes.urdf, the one lopes_sim loads
-        self.mapper = JointSampleMapper(LOPES_JOINT_NAMES)
+        self.intake = JointStateIntake(LOPES_JOINT_NAMES, self.diag)
         self.q, self.v = self.model.neutral(), np.zeros(self.model.nv)
-        self.last_ns, self.samples = -1, 0
+        self.samples = 0
         self.controllers = {}
         self.params = ParameterTable(self, PARAMETERS, validate=self._check, apply=self._apply)
         self._apply(self.params.values)
@@ -119,16 +119,11 @@ class VmcNode(Node):
                                       'App. B bound (not passive for every wearer, thesis App. B)')
 
     def _on_joint_state(self, msg: JointState) -> None:
-        reason = self.mapper.map(msg.name, msg.position, msg.velocity)
-        if reason:
-            self.diag.drop('joint_state', reason)
+        stamp = self.intake.accept(msg)
+        if stamp is None:
             return
-        stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
-        if stamp <= self.last_ns:
-            self.diag.count('repeated_states')
-            return
-        self.last_ns, self.samples = stamp, self.samples + 1
-        self.q[:], self.v[:] = self.mapper.position, self.mapper.velocity
+        self.samples += 1
+        self.q[:], self.v[:] = self.intake.position, self.intake.velocity
         outputs = {leg: c.step(self.q, self.v, self.reference) for leg, c in self.controllers.items()}
         self.pub.publish(self._reference(outputs, stamp + int(self.v_params['lead_s'] * 1e9)))
         self._report(outputs)

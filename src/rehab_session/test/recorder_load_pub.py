@@ -23,7 +23,7 @@ def main() -> None:
     deadline = time.monotonic() + 20.0
     while any(p.get_subscription_count() == 0 for p in pubs) and time.monotonic() < deadline:
         time.sleep(0.01)
-    time.sleep(0.3)
+    time.sleep(1.0)  # both sides of every match settled (DDS discovery is asynchronous)
     print(json.dumps({'event': 'started'}), flush=True)
     n, period, t0 = int(seconds * rate), 1.0 / rate, time.monotonic()
     for i in range(n):

@@ -4,19 +4,12 @@ from __future__ import annotations
 
 import json
 import os
-from pathlib import Path
 import subprocess
 import sys
-import tempfile
 import time
-import timeit
 from typing import Dict
 
-import numpy as np
-
-from rehab_scenarios.bench.report import machine_line, write_section
-
-ROOT = Path(__file__).resolve().parents[4]
+from rehab_scenarios.bench.report import machine_line, median_call_us, scenario_metrics, write_section
 
 
 def core_costs_us() -> Dict[str, float]:
@@ -38,8 +31,7 @@ def core_costs_us() -> Dict[str, float]:
     calls = {'knee_sim step (MuJoCo + wearer)': lambda: sim.step(0.5),
              'oscillator step (RK4)': lambda: est.step(0.3, 1e-3),
              'knee_assistance step': controller}
-    return {name: float(np.median(timeit.repeat(fn, number=200, repeat=15)) / 200 * 1e6)
-            for name, fn in calls.items()}
+    return median_call_us(calls, number=200, repeat=15)
 
 
 def hop_round_trip(env: Dict[str, str]) -> Dict[str, float]:
@@ -56,19 +48,11 @@ def hop_round_trip(env: Dict[str, str]) -> Dict[str, float]:
         echo.wait(timeout=10)
 
 
-def scenario_run(env: Dict[str, str], duration_s: float) -> Dict[str, float]:
-    """Run knee_assist once and return its metrics."""
-    out = Path(tempfile.mkdtemp(prefix='bench_knee_'))
-    subprocess.run([str(ROOT / 'scripts' / 'scenario'), 'knee_assist', '--duration', str(duration_s),
-                    '--out', str(out / 'run')], env=env, check=True, capture_output=True, timeout=1800)
-    return json.loads((out / 'run' / 'metrics.json').read_text())
-
-
 def main() -> int:
     """Entry point (`ros2 run` executable)."""
     env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '77'))
     duration = float(os.environ.get('BENCH_DURATION_S', '20'))
-    run = scenario_run(env, duration)
+    run = scenario_metrics('knee_assist', env, duration)
     hop = hop_round_trip(env)
     costs = core_costs_us()
     tick_ms = 1.0 / run['real_time_factor']

@@ -8,20 +8,14 @@ publishing a state to receiving the command that answers it) and the core step c
 """
 from __future__ import annotations
 
-import json
 import os
-from pathlib import Path
-import subprocess
 import sys
-import tempfile
-import timeit
 from typing import Dict
 
 import numpy as np
 
-from rehab_scenarios.bench.report import machine_line, write_section
+from rehab_scenarios.bench.report import machine_line, median_call_us, scenario_metrics, write_section
 
-ROOT = Path(__file__).resolve().parents[4]
 SCENARIO = 'lopes_zero_torque'
 
 
@@ -39,16 +33,7 @@ def core_costs_us() -> Dict[str, float]:
     zeros, modes = np.zeros(n), np.zeros(n, dtype=int)
     calls = {'lopes_sim step (MuJoCo + 8 SEAs + wearer)': lambda: sim.step(command, 1),
              'sea_torque_controller step': lambda: ctl.step(1e-3, zeros, zeros, zeros, modes)}
-    return {name: float(np.median(timeit.repeat(fn, number=100, repeat=10)) / 100 * 1e6)
-            for name, fn in calls.items()}
-
-
-def scenario_run(env: Dict[str, str], duration_s: float) -> Dict:
-    """Run the scenario once through scripts/scenario; return its metrics.json."""
-    out = Path(tempfile.mkdtemp(prefix='bench_lopes_'))
-    subprocess.run([str(ROOT / 'scripts' / 'scenario'), SCENARIO, '--duration', str(duration_s),
-                    '--out', str(out / 'run')], env=env, check=True, capture_output=True, timeout=3600)
-    return json.loads((out / 'run' / 'metrics.json').read_text())
+    return median_call_us(calls, number=100, repeat=10)
 
 
 def _ms(value) -> str:
@@ -59,7 +44,7 @@ def main() -> int:
     """Run, write the 'lopes' section of docs/benchmarks.md, print it."""
     env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '78'))
     duration = float(os.environ.get('BENCH_DURATION_S', '10'))
-    run = scenario_run(env, duration)
+    run = scenario_metrics(SCENARIO, env, duration)
     costs = core_costs_us()
     rtf = run['real_time_factor']
     lines = [

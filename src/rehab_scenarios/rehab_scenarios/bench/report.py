@@ -2,10 +2,17 @@
 from __future__ import annotations
 
 import datetime as dt
+import json
 import os
 from pathlib import Path
 import platform
 import re
+import subprocess
+import tempfile
+import timeit
+from typing import Any, Callable, Dict
+
+import numpy as np
 
 PAGE = Path(__file__).resolve().parents[4] / 'docs' / 'benchmarks.md'
 HEADER = ('# Benchmarks\n\nWritten by `scripts/bench NAME`; each section is replaced when its benchmark '
@@ -35,3 +42,17 @@ def write_section(name: str, body: str) -> None:
     pattern = re.compile(rf'<!-- bench:{re.escape(name)} -->.*?<!-- /bench:{re.escape(name)} -->\n', re.S)
     text = pattern.sub(lambda _m: section, text) if pattern.search(text) else text.rstrip() + '\n\n' + section
     PAGE.write_text(text)
+
+
+def scenario_metrics(name: str, env: Dict[str, str], duration_s: float) -> Dict[str, Any]:
+    """Run scenario `name` once through scripts/scenario (own temp folder); return its metrics.json."""
+    out = Path(tempfile.mkdtemp(prefix=f'bench_{name}_')) / 'run'
+    subprocess.run([str(PAGE.parents[1] / 'scripts' / 'scenario'), name, '--duration', str(duration_s),
+                    '--out', str(out)], env=env, check=True, capture_output=True, timeout=3600)
+    return json.loads((out / 'metrics.json').read_text())
+
+
+def median_call_us(calls: Dict[str, Callable[[], Any]], number: int, repeat: int) -> Dict[str, float]:
+    """Median wall cost of one call of each callable, µs (`repeat` batches of `number` calls)."""
+    return {name: float(np.median(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6)
+            for name, fn in calls.items()}

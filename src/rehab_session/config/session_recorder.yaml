@@ -13,4 +13,4 @@ session_recorder:
     chunk_size_bytes: 1048576
     discovery_period_s: 0.2
     queue_depth: 5000
-    poll_period_s: 0.01       # s (wall clock)
+    poll_period_s: 0.1        # s (wall clock); 100 messages per 1 kHz topic per poll << queue_depth

@@ -1,9 +1,12 @@
-"""Small rclpy-side helpers for the recorder: message classes by name and QoS → rosbag2 dicts."""
+"""Small rclpy-side helpers for the recorder: message classes, QoS ↔ rosbag2 dicts, taking raw messages."""
 
 from __future__ import annotations
 
 import importlib
-from typing import Any, Dict
+from typing import Any, Dict, List, Sequence, Tuple
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 
 def get_message_class(type_name: str) -> Any:
@@ -36,3 +39,36 @@ def qos_to_dict(q: Any) -> Dict[str, Any]:
         'liveliness_lease_duration': _dur(q.liveliness_lease_duration),
         'avoid_ros_namespace_conventions': bool(q.avoid_ros_namespace_conventions),
     }
+
+
+def publisher_flags(pubs: Sequence[Any]) -> List[Tuple[bool, bool, Dict[str, Any], str]]:
+    """``(reliable, transient_local, rosbag2 QoS dict, type hash)`` of each ``TopicEndpointInfo``."""
+    return [(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE,
+             p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL,
+             qos_to_dict(p.qos_profile), str(getattr(p, 'topic_type_hash', '') or '')) for p in pubs]
+
+
+def recording_qos(reliable: bool, transient_local: bool, depth: int) -> QoSProfile:
+    """Keep-last subscription QoS of a recorded topic (depth in messages)."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL if transient_local else DurabilityPolicy.VOLATILE)
+
+
+def take_all(sub: Any) -> List[Tuple[bytes, Dict[str, Any]]]:
+    """Every message queued on a raw subscription, as ``(CDR bytes, message info)`` (no executor)."""
+    out, take, msg_type = [], sub.handle.take_message, sub.msg_type
+    with sub.handle:
+        while (r := take(msg_type, True)) is not None:
+            out.append(r)
+    return out
+
+
+def diagnostic_array(error: bool, message: str, values: Sequence[Tuple[str, str]], stamp: Any) -> DiagnosticArray:
+    """The recorder's ``/diagnostics`` message: status 'session_recorder: bag', ERROR while the bag failed."""
+    status = DiagnosticStatus(name='session_recorder: bag', hardware_id='rehab_session', message=message,
+                              level=DiagnosticStatus.ERROR if error else DiagnosticStatus.OK,
+                              values=[KeyValue(key=k, value=v) for k, v in values])
+    msg = DiagnosticArray(status=[status])
+    msg.header.stamp = stamp
+    return msg

@@ -54,7 +54,7 @@ def test_services_params_diagnostics_simtime_sigterm(tmp_path):
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), RMW_IMPLEMENTATION='rmw_fastrtps_cpp',
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                AMENT_PREFIX_PATH=os.environ.get('AMENT_PREFIX_PATH', sys.prefix),
-               PYTHONPATH=str(PKG))
+               PYTHONPATH=os.pathsep.join([str(PKG), os.environ.get('PYTHONPATH', '')]))
     bag, tag = tmp_path / 'bag', f'p{random.randint(0, 10**6)}'
     rec = subprocess.Popen([sys.executable, '-m', 'rehab_session.nodes.session_recorder', '--ros-args',
                             '-p', 'autostart:=false', '-p', 'use_sim_time:=true', '-p', f'output_dir:={bag}',

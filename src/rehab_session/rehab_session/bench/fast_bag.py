@@ -31,7 +31,15 @@ from mcap.records import (
 from mcap.writer import MCAP0_MAGIC
 import numpy as np
 
-from rehab_session.core.bag_metadata import FileStats, TopicStats, build_metadata, qos_profile, write_metadata
+from rehab_session.core.bag_metadata import (
+    FileStats,
+    TopicStats,
+    build_metadata,
+    dump_qos,
+    qos_profile,
+    rosbag2_record,
+    write_metadata,
+)
 
 # (topic, type, definition, template CDR, byte offset of the patched float64 value)
 Stream = Tuple[str, str, str, bytes, int]
@@ -77,11 +85,17 @@ def write_fast_bag(bag_dir: Path, streams: Sequence[Stream], seconds: float, rat
         pos += len(data)
         return at
 
+    n, t_end = n_steps * len(streams), (n_steps - 1) * period
+    qos = [qos_profile(True, False, 10)]
+    doc = build_metadata([FileStats('bag_0.mcap', n, 0, t_end)],
+                         [TopicStats(s[0], s[1], qos, n_steps) for s in streams], {'scenario_name': 'bench'}, 'jazzy')
+    metadata = {**metadata, 'rosbag2': rosbag2_record(doc)}
     types = sorted({s[1]: s[2] for s in streams}.items())
     schema_ids = {t: i + 1 for i, (t, _) in enumerate(types)}
     head = [Schema(id=schema_ids[t], name=t, encoding='ros2msg', data=d.encode()) for t, d in types]
     head += [Channel(id=i + 1, topic=s[0], message_encoding='cdr', schema_id=schema_ids[s[1]],
-                     metadata={'offered_qos_profiles': '', 'topic_type_hash': ''}) for i, s in enumerate(streams)]
+                     metadata={'offered_qos_profiles': dump_qos(qos), 'topic_type_hash': ''})
+             for i, s in enumerate(streams)]
     out(MCAP0_MAGIC)
     out(_rec(Header(profile='ros2', library='rehab_session-bench-fast_bag')))
     out(_rec(*head))
@@ -117,15 +131,11 @@ def write_fast_bag(bag_dir: Path, streams: Sequence[Stream], seconds: float, rat
                                     message_index_length=pos - idx_start, compression='zstd',
                                     compressed_size=len(data), uncompressed_size=len(raw)))
     out(_rec(DataEnd(data_section_crc=0)))
-    n = n_steps * len(streams)
-    t_end = (n_steps - 1) * period
     stats = Statistics(message_count=n, schema_count=len(types), channel_count=len(streams), attachment_count=0,
                        metadata_count=len(meta_idx), chunk_count=len(chunk_idx), message_start_time=0,
                        message_end_time=t_end, channel_message_counts={i + 1: n_steps for i in range(len(streams))})
     summary_start = out(_rec(*head, stats, *chunk_idx, *meta_idx))
     out(_rec(Footer(summary_start=summary_start, summary_offset_start=0, summary_crc=0)) + MCAP0_MAGIC)
     f.close()
-    files = [FileStats('bag_0.mcap', n, 0, t_end)]
-    topics = [TopicStats(s[0], s[1], [qos_profile(True, False, 10)], n_steps) for s in streams]
-    write_metadata(bag_dir, build_metadata(files, topics, {'scenario_name': 'bench'}, 'jazzy'))
+    write_metadata(bag_dir, doc)
     return n

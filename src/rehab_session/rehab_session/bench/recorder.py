@@ -26,6 +26,19 @@ def _cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
+def _threads_s(pid: int) -> dict:
+    """CPU seconds per thread group of ``pid``: Fast DDS threads (``dds.*``) and the rest (Python)."""
+    out = {'dds': 0.0, 'python': 0.0}
+    for t in Path(f'/proc/{pid}/task').iterdir():
+        try:
+            name = (t / 'comm').read_text().strip()
+            f = (t / 'stat').read_text().rsplit(')', 1)[1].split()
+        except OSError:
+            continue
+        out['dds' if name.startswith('dds.') else 'python'] += (int(f[11]) + int(f[12])) / os.sysconf('SC_CLK_TCK')
+    return out
+
+
 def _exe(name: str) -> str:
     ws = Path(os.environ.get('REHAB_WS', Path(__file__).resolve().parents[4] / 'ros_ws'))
     return str(ws / 'install' / 'rehab_session' / 'lib' / 'rehab_session' / name)
@@ -76,11 +89,11 @@ def main(argv: Optional[List[str]] = None) -> int:
         time.sleep(3.0)   # discovery and matching before anything is sent
         subprocess.run(['ros2', 'service', 'call', '/bag_replay/resume', 'std_srvs/srv/Trigger'], env=env,
                        capture_output=True, timeout=30) if shutil.which('ros2') else _resume(env)
-        c0, w0 = _cpu_s(rec.pid), time.monotonic()
+        c0, w0, th0 = _cpu_s(rec.pid), time.monotonic(), _threads_s(rec.pid)
         line = ''
         while 'finished' not in line and play.poll() is None:
             line = play.stdout.readline() if play.stdout else ''
-        c1, w1 = _cpu_s(rec.pid), time.monotonic()
+        c1, w1, th1 = _cpu_s(rec.pid), time.monotonic(), _threads_s(rec.pid)
         time.sleep(2.0)  # retransmissions after a starved moment; stop() then takes what is queued
         rec.send_signal(signal.SIGINT)
         rec.wait(timeout=30)
@@ -96,6 +109,13 @@ def main(argv: Optional[List[str]] = None) -> int:
             f'| messages published / recorded | {n_pub} / {n_rec} | no loss |',
             f'| sustained rate | {n_rec / wall:.0f} msg/s, {size / wall / 1e6:.2f} MB/s on disk (zstd) | |',
             f'| recorder CPU | {100 * (c1 - c0) / wall:.1f} % of one core | < 10 % |',
+            f'| of which Fast DDS receive threads (`dds.*`) | {100 * (th1["dds"] - th0["dds"]) / wall:.1f} % | |',
+            f'| of which the Python thread (take_message, stamping, MCAP, executor) | '
+            f'{100 * (th1["python"] - th0["python"]) / wall:.1f} % | |',
+            '', 'Floor not set by this code: the middleware receive thread (~10-12 us per message) and '
+            '`take_message` itself (~5 us per message measured in isolation, message info dict included) '
+            'are ~8 % of a core at 5 kHz; an idle rclpy executor wake-up costs ~0.75 ms (1.5 % at 20 Hz), '
+            'hence one 10 Hz timer (poll_period_s 0.1).',
             '', f'`python -m rehab_session.bench.recorder --seconds {args.seconds:g}`'])
         print(body)
         if not args.no_docs:

@@ -3,6 +3,10 @@
 Version 9 is what ROS 2 Jazzy/Kilted rosbag2 writes and the newest rosbags 0.11.9
 accepts (its reader rejects > 9). ``offered_qos_profiles`` is a YAML list in
 metadata.yaml (v9) and a YAML string in the MCAP channel metadata, as rosbag2 does.
+rosbag2's MCAP storage (mcap_storage.cpp ``read_metadata``) takes the metadata version from an
+MCAP Metadata record ``rosbag2`` (key ``serialized_metadata``: the BagMetadata YAML) and, without
+it, assumes version 8 and parses the channels' QoS policies as integers, which fails on v9's
+strings ('reliable'), so every file carries that record (:func:`rosbag2_record`).
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import yaml
 
 METADATA_VERSION = 9
 INFINITE_DURATION = {'sec': 9223372036, 'nsec': 854775807}
+_DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)  # libyaml: ~20x faster (checkpoint each 1 s)
 
 
 def qos_profile(reliable: bool = True, transient_local: bool = False, depth: int = 0) -> Dict[str, Any]:
@@ -121,11 +126,17 @@ def build_metadata(files: Sequence[FileStats], topics: Sequence[TopicStats],
     return {'rosbag2_bagfile_information': info}
 
 
+def rosbag2_record(document: Mapping[str, Any]) -> Dict[str, str]:
+    """The MCAP Metadata record ``rosbag2`` of rosbag2's MCAP storage (update_metadata) for a metadata.yaml document."""
+    info = document['rosbag2_bagfile_information']
+    return {'serialized_metadata': yaml.dump(dict(info), Dumper=_DUMPER, default_flow_style=False, sort_keys=False)}
+
+
 def write_metadata(bag_dir: Path, document: Mapping[str, Any]) -> None:
-    """Write ``metadata.yaml`` atomically (temp file + rename) into ``bag_dir``."""
+    """Write ``metadata.yaml`` atomically (temp file + rename) into ``bag_dir`` (same YAML as safe_dump)."""
     tmp = Path(bag_dir) / 'metadata.yaml.tmp'
     with open(tmp, 'w', encoding='utf-8') as fh:
-        yaml.safe_dump(dict(document), fh, default_flow_style=False, sort_keys=False)
+        yaml.dump(dict(document), fh, Dumper=_DUMPER, default_flow_style=False, sort_keys=False)
         fh.flush()
         os.fsync(fh.fileno())
     os.replace(tmp, Path(bag_dir) / 'metadata.yaml')

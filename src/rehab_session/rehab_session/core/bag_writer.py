@@ -1,9 +1,10 @@
 """rosbag2-compatible bag folder writer (MCAP storage, ``ros2`` profile) with split and ENOSPC handling.
 
 Writes ``bag_0.mcap``, ``bag_1.mcap``, ... plus ``metadata.yaml`` (v9) into one folder.
-Each file: zstd chunks, message indexes, summary and statistics (mcap.writer.Writer),
+Each file: zstd chunks, message indexes, summary and statistics (core/mcap_chunks.py),
 schemas in ``ros2msg`` encoding, channels in ``cdr`` with rosbag2's channel metadata
-(``offered_qos_profiles`` YAML string, ``topic_type_hash``) and session ``Metadata`` records.
+(``offered_qos_profiles`` YAML string, ``topic_type_hash``), session ``Metadata`` records and
+rosbag2's ``rosbag2`` record (bag_metadata.rosbag2_record, at the start of each file).
 Payloads are stored byte-for-byte as received. The seeds say nothing about logging; choices:
 - ``checkpoint()`` (called by the node, ~1 s) closes the open chunk, fsyncs and rewrites
   metadata.yaml, so a SIGKILL loses at most the data since the last checkpoint
@@ -13,7 +14,8 @@ Payloads are stored byte-for-byte as received. The seeds say nothing about loggi
   topic is repeated, with its original timestamps, at the start of every new file
   (counted again in metadata.yaml).
 - Any OSError while writing (ENOSPC, EIO) stops the bag: the file is cut back to the
-  last complete record and sealed with DataEnd + a summary-less Footer (valid MCAP),
+  last complete record and sealed with DataEnd + a summary-less Footer (valid MCAP; if even
+  that does not fit, cut back record by record until it does, mcap_io.TrackedFile.seal),
   ``error`` is set, later messages are counted in ``dropped``.
 """
 
@@ -24,12 +26,11 @@ import os
 from pathlib import Path
 from typing import Any, BinaryIO, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
-from mcap.writer import CompressionType, Writer
-
-from .bag_metadata import FileStats, TopicStats, build_metadata, dump_qos, write_metadata
+from .bag_metadata import FileStats, TopicStats, build_metadata, dump_qos, rosbag2_record, write_metadata
+from .mcap_chunks import ChunkedMcapWriter
 from .mcap_io import TrackedFile, count_messages, summary_less_end
 
-_COMPRESSION = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4, 'none': CompressionType.NONE}
+_COMPRESSION = ('zstd', 'lz4', 'none')
 LIBRARY = 'rehab_session-bag_writer'
 
 
@@ -103,6 +104,7 @@ class BagWriter:
         self._custom = dict(custom_data or {})
         self._opener = opener
         self.topics: List[TopicSpec] = []
+        self._latching: List[bool] = []
         self.topic_stats: List[TopicStats] = []
         self.files: List[FileStats] = []
         self._latched: Dict[int, Tuple[int, int, bytes]] = {}
@@ -112,7 +114,7 @@ class BagWriter:
         self.error: Optional[str] = None
         self.dropped = 0
         self.closed = False
-        self._writer: Optional[Writer] = None
+        self._writer: Optional[ChunkedMcapWriter] = None
         self._file: Optional[TrackedFile] = None
         self._guard(self._open_file)
 
@@ -129,6 +131,7 @@ class BagWriter:
     def add_topic(self, spec: TopicSpec) -> int:
         """Register a topic; returns its id for :meth:`write`."""
         self.topics.append(spec)
+        self._latching.append(spec.transient_local)
         self.topic_stats.append(TopicStats(spec.name, spec.type, [dict(q) for q in spec.qos_profiles],
                                            0, spec.type_hash))
         tid = len(self.topics) - 1
@@ -162,10 +165,20 @@ class BagWriter:
 
     def write_batch(self, items: Sequence[Tuple[int, int, bytes, Optional[int]]]) -> int:
         """Write ``(topic_id, log_time_ns, data, publish_time_ns or None)`` items; returns the number written."""
-        n = 0
-        for tid, t_ns, data, pub_ns in items:
-            n += self.write(tid, data, t_ns, pub_ns)
-        return n
+        if self._writer is None:
+            self.dropped += len(items)
+            return 0
+        done = 0
+
+        def run() -> None:
+            nonlocal done
+            write = self._write
+            for tid, t_ns, data, pub_ns in items:
+                write(tid, data, t_ns, t_ns if pub_ns is None else pub_ns)
+                done += 1
+        if not self._guard(run):
+            self.dropped += len(items) - done - 1  # the failing message itself is counted by _fail
+        return done
 
     def split(self) -> None:
         """Close the current file and continue in the next ``bag_<n>.mcap``."""
@@ -207,10 +220,7 @@ class BagWriter:
         self.dropped += 1
         f, self._writer, self._file = self._file, None, None
         if f is not None:
-            try:
-                f.write(summary_less_end())
-            except OSError:
-                pass
+            f.seal(summary_less_end())
             self._closed_bytes += f.pos
             try:
                 f.raw.close()
@@ -235,8 +245,7 @@ class BagWriter:
         self.files.append(FileStats(name))
         self._file = TrackedFile(self._opener(self.bag_dir / name))
         cfg = self.config
-        self._writer = Writer(self._file, chunk_size=cfg.chunk_size_bytes,  # type: ignore[arg-type]
-                              compression=_COMPRESSION[cfg.compression])
+        self._writer = ChunkedMcapWriter(self._file, cfg.chunk_size_bytes, cfg.compression)  # type: ignore[arg-type]
         self._writer.start(profile='ros2', library=LIBRARY)
         self._channels.clear()
         self._schemas.clear()
@@ -244,6 +253,8 @@ class BagWriter:
             self._writer.add_metadata(name_, data)
         for tid in range(len(self.topics)):
             self._register(tid)
+        self._writer.add_metadata('rosbag2', rosbag2_record(build_metadata(
+            [FileStats(name)], [], self._custom, cfg.ros_distro)))  # what rosbag2 takes from it: version 9
         self._file_counts = [0] * len(self.topics)  # messages per topic in this file
         self._file_t0_ns: Optional[int] = None  # first fresh (not repeated) log time, ns
         self._repeating = True
@@ -257,28 +268,29 @@ class BagWriter:
         if spec.type not in self._schemas:
             self._schemas[spec.type] = self._writer.register_schema(
                 spec.type, 'ros2msg', spec.definition.encode())
-        meta = {'offered_qos_profiles': dump_qos(spec.qos_profiles)}
-        if spec.type_hash:
-            meta['topic_type_hash'] = spec.type_hash
+        meta = {'offered_qos_profiles': dump_qos(spec.qos_profiles), 'topic_type_hash': spec.type_hash}  # as rosbag2
         self._channels[tid] = self._writer.register_channel(
             spec.name, 'cdr', self._schemas[spec.type], meta)
 
     def _write(self, tid: int, data: bytes, t_ns: int, pub: int) -> None:
         cfg, cur, t0 = self.config, self.files[-1], self._file_t0_ns
-        if not self._repeating and t0 is not None and (
-                (cfg.split_max_bytes and self._file is not None and self._file.pos >= cfg.split_max_bytes)
-                or (cfg.split_max_duration_s and t_ns - t0 >= cfg.split_max_duration_s * 1e9)):
-            self._split()
-            cur = self.files[-1]
-        if not self._repeating and self._file_t0_ns is None:
-            self._file_t0_ns = t_ns
-        assert self._writer is not None
-        self._writer.add_message(self._channels[tid], t_ns, data, pub)
-        if self.topics[tid].transient_local:
+        if not self._repeating:
+            if t0 is None:
+                self._file_t0_ns = t_ns
+            elif ((cfg.split_max_bytes and self._file is not None and self._file.pos >= cfg.split_max_bytes)
+                  or (cfg.split_max_duration_s and t_ns - t0 >= cfg.split_max_duration_s * 1e9)):
+                self._split()
+                cur = self.files[-1]
+                self._file_t0_ns = t_ns
+        self._writer.add_message(self._channels[tid], t_ns, data, pub)  # type: ignore[union-attr]
+        if self._latching[tid]:
             self._latched[tid] = (t_ns, pub, data)
         if cur.message_count == 0:
             cur.start_ns = cur.end_ns = t_ns
-        cur.start_ns, cur.end_ns = min(cur.start_ns, t_ns), max(cur.end_ns, t_ns)
+        elif t_ns > cur.end_ns:
+            cur.end_ns = t_ns
+        elif t_ns < cur.start_ns:
+            cur.start_ns = t_ns
         cur.message_count += 1
         self.topic_stats[tid].message_count += 1
         self._file_counts[tid] += 1

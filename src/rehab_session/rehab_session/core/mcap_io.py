@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import BinaryIO, Dict, Tuple
+from typing import BinaryIO, Dict, List, Tuple
 
 from mcap.data_stream import RecordBuilder
 from mcap.records import DataEnd, Footer, Message
@@ -17,6 +17,7 @@ class TrackedFile:
     def __init__(self, raw: BinaryIO) -> None:
         self.raw = raw
         self.pos = 0
+        self.starts: List[int] = []  # where the last successful writes (whole records) began
 
     def write(self, data: bytes) -> int:
         """Write all of `data`; on OSError cut the file back to where this write began."""
@@ -34,7 +35,23 @@ class TrackedFile:
             except OSError:
                 pass
             raise
+        self.starts = self.starts[-7:] + [start]
         return len(data)
+
+    def seal(self, tail: bytes) -> bool:
+        """Append ``tail`` (e.g. :func:`summary_less_end`); if it does not fit, drop earlier writes until it does."""
+        cuts = [self.pos] + self.starts[::-1]
+        for at in cuts:
+            try:
+                if at != self.pos:
+                    self.raw.truncate(at)
+                    self.raw.seek(at)
+                    self.pos = at
+                self.write(tail)
+                return True
+            except OSError:
+                continue
+        return False
 
     def tell(self) -> int:
         """Bytes written so far."""

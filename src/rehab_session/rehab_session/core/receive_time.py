@@ -60,15 +60,15 @@ class SeqTracker:
     """Count gaps in per-publisher sequence numbers."""
 
     def __init__(self) -> None:
-        self._last: Dict[Hashable, int] = {}
+        self.last: Dict[Hashable, int] = {}  # last sequence number per publisher key
         self.lost = 0
 
     def update(self, key: Hashable, seq: Optional[int]) -> int:
         """Register sequence number ``seq`` of publisher ``key``; returns newly detected losses."""
         if not seq:
             return 0
-        last = self._last.get(key)
-        self._last[key] = seq
+        last = self.last.get(key)
+        self.last[key] = seq
         if last is None or seq <= last:
             return 0
         gap = seq - last - 1

@@ -1,7 +1,8 @@
-"""ROS-free part of the session recorder: topic selection, QoS choice, batching buffer, stats.
+"""ROS-free part of the session recorder: parameters, topic selection, QoS choice, intake, stats.
 
-The node's 10 ms poll loop only calls :meth:`RecorderCore.push` (one list append);
-a timer calls :meth:`RecorderCore.drain` to write the batch. Loss accounting (our
+The node's poll timer (``poll_period_s``, 100 ms) takes every queued message of each subscription
+and hands the list to :meth:`RecorderCore.ingest` (receive-time stamping, sequence-gap counting,
+buffering), then calls :meth:`RecorderCore.drain` to write the batch. Loss accounting (our
 choice): ``messages_lost`` = messages dropped because the in-memory buffer was full
 (``max_buffered``) + gaps in publisher sequence numbers reported by the node
 (``lost_upstream``, see receive_time.SeqTracker) + messages the writer refused after a
@@ -14,11 +15,16 @@ and takes every queued message once more before closing the bag.
 from __future__ import annotations
 
 from dataclasses import dataclass
+import json
 from pathlib import Path
 import re
-from typing import Dict, List, Optional, Pattern, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Pattern, Sequence, Tuple
 
 from .bag_writer import BagWriter, BagWriterConfig, TopicSpec
+from .msgdefs import MsgDefError, build_definition
+from .receive_time import ClockMap, SeqTracker, parse_clock_cdr
+
+Taken = Sequence[Tuple[bytes, Mapping[str, Any]]]  # (CDR bytes, rmw message info) as take_message returns
 
 
 @dataclass(frozen=True)
@@ -62,18 +68,103 @@ def choose_qos(publishers: Sequence[Tuple[bool, bool]]) -> Tuple[bool, bool]:
     return all(p[0] for p in publishers), all(p[1] for p in publishers)
 
 
+def check_parameters(values: Mapping[str, Any], recording_dir: Optional[str]) -> Optional[str]:
+    """Why a candidate parameter set is refused ('<name>: <why>'), or None.
+
+    Args:
+        values: all recorder parameters after the change.
+        recording_dir: ``output_dir`` of the session being recorded, None while stopped.
+    """
+    if recording_dir is not None and values['output_dir'] != recording_dir:
+        return 'output_dir: cannot change while recording'
+    try:
+        if not isinstance(json.loads(values['session_metadata'] or '{}'), dict):
+            raise ValueError('not an object')
+    except ValueError as exc:
+        return f'session_metadata: invalid JSON ({exc})'
+    try:
+        topic_filter(values)
+        writer_config(values)
+    except ValueError as exc:
+        return str(exc)
+    return None
+
+
+def topic_filter(values: Mapping[str, Any]) -> TopicFilter:
+    """The :class:`TopicFilter` of parameters ``topics``/``topic_regex``/``exclude_regex``."""
+    return TopicFilter(tuple(t for t in values['topics'] if t), values['topic_regex'], values['exclude_regex'])
+
+
+def writer_config(values: Mapping[str, Any]) -> BagWriterConfig:
+    """The :class:`BagWriterConfig` of parameters ``split_max_bytes``/``split_max_duration_s``/``chunk_size_bytes``."""
+    return BagWriterConfig(split_max_bytes=values['split_max_bytes'],
+                           split_max_duration_s=values['split_max_duration_s'],
+                           chunk_size_bytes=values['chunk_size_bytes'])
+
+
+def session_records(values: Mapping[str, Any], provenance: Mapping[str, str], start_wall_iso: str,
+                    start_ros_ns: int) -> Tuple[Dict[str, Dict[str, str]], Dict[str, str]]:
+    """MCAP metadata records of a session and the metadata.yaml ``custom_data``.
+
+    Args:
+        values: recorder parameters (``scenario_name``, ``session_metadata`` JSON object).
+        provenance: git commit/dirty (core/provenance.py).
+        start_wall_iso: start wall time, ISO 8601 UTC.
+        start_ros_ns: start time on the ROS clock, ns.
+    Returns:
+        ``(records, head)``: record ``rehab_session`` = head (scalars of session_metadata included),
+        plus one record per object-valued entry of session_metadata.
+    """
+    meta = json.loads(values['session_metadata'] or '{}')
+    head = {'scenario_name': values['scenario_name'], **provenance,
+            'start_wall_time': start_wall_iso, 'start_ros_time_ns': str(start_ros_ns)}
+    records: Dict[str, Dict[str, str]] = {}
+    for k, v in meta.items():
+        if isinstance(v, dict):
+            records[k] = {str(a): b if isinstance(b, str) else json.dumps(b) for a, b in v.items()}
+        else:
+            head[k] = v if isinstance(v, str) else json.dumps(v)
+    return {'rehab_session': head, **records}, head
+
+
+def make_topic_spec(topic: str, type_name: str, publishers: Sequence[Tuple[bool, bool, Mapping[str, Any], str]],
+                    warn: Callable[[str], None],
+                    definition_of: Callable[[str], str] = build_definition) -> Tuple[TopicSpec, bool]:
+    """Describe a discovered topic for the bag and choose the subscription's reliability.
+
+    Args:
+        publishers: per publisher ``(reliable, transient_local, rosbag2 QoS dict, topic type hash)``.
+        warn: called with a note when the type has no message definition (recorded with an empty
+            schema and no type hash: rosbags checks the hash against the schema and would refuse the bag).
+        definition_of: ``pkg/msg/Type`` → ros2msg definition; raises MsgDefError.
+    Returns:
+        ``(spec, reliable)``.
+    """
+    reliable, latched = choose_qos([(p[0], p[1]) for p in publishers])
+    type_hash = str(publishers[0][3] or '') if publishers else ''
+    try:
+        definition = definition_of(type_name)
+    except MsgDefError as exc:
+        definition, type_hash = '', ''
+        warn(f'{topic}: no message definition ({exc}); recording with an empty schema')
+    return TopicSpec(topic, type_name, definition, tuple(dict(p[2]) for p in publishers), latched,
+                     type_hash), reliable
+
+
 class RecorderCore:
     """Topic registry, receive buffer and the current :class:`BagWriter` session."""
 
-    def __init__(self, max_buffered: int = 200_000) -> None:
-        """Args: max_buffered: messages held between drains before dropping (count)."""
+    def __init__(self, max_buffered: int = 200_000, sim_time: bool = False) -> None:
+        """Args: max_buffered: messages held between drains before dropping (count); sim_time: stamp from /clock."""
         if max_buffered <= 0:
             raise ValueError(f'max_buffered must be > 0, got {max_buffered}')
         self.max_buffered = max_buffered
+        self.sim_time = sim_time
+        self.clock_map = ClockMap()
+        self.seq = SeqTracker()
         self.specs: List[TopicSpec] = []
         self.received: List[int] = []
         self.lost_buffer = 0
-        self.lost_upstream = 0  # sequence-number gaps reported by the node
         self._buf: List[Tuple[int, int, bytes, Optional[int]]] = []
         self.writer: Optional[BagWriter] = None
 
@@ -105,6 +196,44 @@ class RecorderCore:
         """Add an MCAP metadata record to the open bag (ignored while stopped)."""
         if self.writer is not None:
             self.writer.add_metadata(name, data)
+
+    def add_clock(self, taken: Taken) -> None:
+        """Register /clock messages (CDR) by their receive timestamps (see receive_time.ClockMap)."""
+        for data, info in taken:
+            self.clock_map.add(info.get('received_timestamp') or 0, parse_clock_cdr(data))
+
+    def ingest(self, tid: int, taken: Taken, now_ns: int) -> None:
+        """Stamp, gap-count and buffer the messages taken from one subscription (in arrival order).
+
+        Log time = receive timestamp (wall), or with ``sim_time`` the /clock value last received
+        before it; ``now_ns`` (ROS clock) if neither is known. Publish time = source timestamp.
+        """
+        lookup = self.clock_map.lookup if self.sim_time else None
+        last, lost, buf = self.seq.last, 0, self._buf
+        room = self.max_buffered - len(buf) if self.writer is not None else -1
+        kept = 0
+        for data, info in taken:
+            recv = info.get('received_timestamp') or 0
+            t = (lookup(recv) if lookup else recv) or now_ns
+            gid, seq = info.get('publisher_gid'), info.get('publication_sequence_number')
+            if seq:  # gaps per publisher (SeqTracker rule, inlined: this loop runs per message)
+                key = (tid, gid['data'] if gid else None)
+                prev = last.get(key)
+                last[key] = seq
+                if prev is not None and seq > prev + 1:
+                    lost += seq - prev - 1
+            if kept < room:
+                buf.append((tid, t, data, info.get('source_timestamp') or t))
+                kept += 1
+            elif room >= 0:
+                self.lost_buffer += 1
+        self.seq.lost += lost
+        if kept:
+            self.received[tid] += kept
+
+    def end_poll(self) -> None:
+        """Forget /clock points no later message needs (call after each poll's ingests)."""
+        self.clock_map.trim()
 
     def push(self, tid: int, t_ns: int, data: bytes, pub_ns: Optional[int] = None) -> None:
         """Buffer one received message (receive time ``t_ns``, publish time ``pub_ns``, ns; O(1))."""
@@ -138,9 +267,17 @@ class RecorderCore:
         return {
             'messages_written': w.message_count if w else 0,
             'bytes_written': w.bytes_written if w else 0,
-            'messages_lost': self.lost_buffer + self.lost_upstream + (w.dropped if w else 0),
+            'messages_lost': self.lost_buffer + self.seq.lost + (w.dropped if w else 0),
             'lost_buffer': self.lost_buffer,
-            'lost_upstream': self.lost_upstream,
+            'lost_upstream': self.seq.lost,
             'lost_writer': w.dropped if w else 0,
             'buffered': len(self._buf),
         }
+
+    def status(self) -> Tuple[bool, str, List[Tuple[str, str]]]:
+        """``(error, message, key/values)`` for the /diagnostics status (counters + per-topic counts)."""
+        w = self.writer
+        values = [(k, str(v)) for k, v in self.stats().items()]
+        values += [(f'count {spec.name}', str(w.topic_stats[tid].message_count if w else 0))
+                   for tid, spec in enumerate(self.specs)]
+        return bool(w and w.error), ((w.error or 'recording') if w else 'stopped'), values

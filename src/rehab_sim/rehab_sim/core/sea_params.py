@@ -10,6 +10,9 @@ Source of each default (thesis App. A, Table A.2 and §2.4.1):
 - K = 2 k_s r_d^2: 155 Nm/rad hip/knee, 2*57.2e3*0.047^2 = 252.7 Nm/rad ab/ad (Table A.2).
 - v = 4 Nm/(rad/s): "measured average viscous friction" (§2.4.1), used as hardware default.
 - P_i = 5 Nm/(rad/s), I_i = P_i/3 (§2.4.1 "integrator gains at 1/3").
+- T_d = 0: the drive measures motor velocity directly ("inner velocity loop in the PWM",
+  §2.4.1, "the inner phase delay vanishes, T_d ~ 0", §2.2.2). T_d > 0 gives the velocity of
+  eq. (2.7) from a first-order filtered derivative, s/(T_d s + 1) of the motor angle.
 
 Assumptions (NOT from the source, which gives no limits, see spec §6 item 9):
 
@@ -74,6 +77,7 @@ class SeaJointParams:
     motor_viscous_nm_s_per_rad: float = 4.0      # v, motor side
     drive_p_nm_s_per_rad: float = 5.0            # P_i of the drive velocity PI
     drive_i_nm_per_rad: float = 5.0 / 3.0        # I_i of the drive velocity PI
+    drive_velocity_filter_s: float = 0.0         # T_d of eq. (2.7); 0: w_A used directly
     motor_torque_limit_nm: float = 40.0          # |tau_A| max (assumed)
     motor_velocity_limit_rad_s: float = 14.0     # |omega_A,ref| max in the drive (assumed)
     load_model: str = LOAD_PRESCRIBED            # "prescribed" (angle input) or "inertia"
@@ -99,6 +103,7 @@ class SeaJointParams:
         _nonnegative("motor_viscous_nm_s_per_rad", self.motor_viscous_nm_s_per_rad)
         _nonnegative("drive_p_nm_s_per_rad", self.drive_p_nm_s_per_rad)
         _nonnegative("drive_i_nm_per_rad", self.drive_i_nm_per_rad)
+        _nonnegative("drive_velocity_filter_s", self.drive_velocity_filter_s)
         _positive("motor_torque_limit_nm", self.motor_torque_limit_nm)
         _positive("motor_velocity_limit_rad_s", self.motor_velocity_limit_rad_s)
         if self.load_model not in (LOAD_PRESCRIBED, LOAD_INERTIA):

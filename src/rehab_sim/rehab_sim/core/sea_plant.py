@@ -2,14 +2,18 @@
 
 Implements thesis eq. (2.3) with motor viscous friction (J_A s^2 -> J_A s^2 + v s, §2.2.2):
     J_A dw_A/dt = tau_A - v w_A - K (phi_A - phi_L),   tau_L = K (phi_A - phi_L)
-and the inner loop of thesis eq. (2.5)/(2.7) with T_d = 0, which on LOPES runs in the drive
-("inner velocity loop in the PWM", §2.4.1), so it lives here and not in the controller:
-    tau_A = sat(P_i (w_ref - w_A) + I_i int(w_ref - w_A) dt),  |w_ref| <= w_max.
+and the inner loop of thesis eq. (2.5)/(2.7), which on LOPES runs in the drive ("inner
+velocity loop in the PWM", §2.4.1), so it lives here and not in the controller:
+    tau_A = sat(P_i (w_ref - w_m) + I_i int(w_ref - w_m) dt),  |w_ref| <= w_max,
+with the measured velocity w_m = w_A (T_d = 0, the LOPES default) or, for T_d > 0, the
+filtered derivative of eq. (2.7), T_d dw_m/dt = w_A - w_m (drive_velocity_filter_s).
 
 Design choices (the seed is silent; see also sea_params.py):
 - The drive receives a motor-velocity reference once per tick (1 kHz, zero-order hold) and
   runs its PI at the substep rate (10 kHz default). Velocity is measured ideally (Hall
-  sensors, T_d = 0).
+  sensors, T_d = 0) unless drive_velocity_filter_s > 0; then w_m follows w_A through the
+  exact first-order step w_m += (1 - exp(-h/T_d)) (w_A - w_m) per substep, on the
+  per-joint substep path below (the linear tick map is skipped, as for SEA-P4).
 - Saturation: |tau_A| <= motor_torque_limit_nm with conditional-integration anti-windup;
   the drive clamps |w_ref| to motor_velocity_limit_rad_s.
 - Load side per joint: "prescribed" -- phi_L(t) = phi_L0 + w_L0 (t - t0) inside the tick
@@ -113,7 +117,9 @@ class SeaPlant:
         self._inv_je = np.where(self._inertia, 1.0 / np.where(je > 0, je, 1.0), 0.0)
         self._be = arr("load_viscous_nm_s_per_rad")
         # SEA-P4 non-ideal transmission (off by default, see module doc)
-        self._nonideal = any(j.has_transmission_effects for j in js)
+        self._td = arr("drive_velocity_filter_s")
+        self._nonideal = any(j.has_transmission_effects for j in js) or bool(np.any(self._td > 0))
+        self._w_m = np.zeros(len(js))                       # drive's measured velocity, T_d > 0
         self._fc = arr("coulomb_friction_nm")
         self._fs = np.maximum(arr("static_friction_nm"), self._fc)
         self._backlash = arr("backlash_rad")
@@ -165,6 +171,7 @@ class SeaPlant:
         self._w_l[:] = 0.0
         self._z[:] = 0.0
         self._tau[:] = 0.0
+        self._w_m[:] = 0.0
         self._stuck[:] = self._fs > 0.0           # at rest: breakaway needed first
         self._publish(np.zeros(self.n_joints, dtype=bool), np.zeros(self.n_joints, dtype=bool))
 
@@ -270,7 +277,8 @@ class SeaPlant:
         return transmission_torque(deflection_rad, self._k, self._backlash, self._kc, self._d0)
 
     def _substeps_nonideal(self, n_sub: int, h: float, text: np.ndarray) -> np.ndarray:
-        """Substeps with SEA-P4 effects: _substeps plus play/cable/preload and friction.
+        """Substeps with SEA-P4 effects and T_d: _substeps plus play/cable/preload, friction
+        and the drive's filtered velocity w_m (eq. (2.7); w_m = w_A when T_d = 0).
 
         Scalar Python per joint (our choice): for N <= 8 joints this is ~10x faster than
         ~35 small numpy operations per substep. Same recursion and anti-windup as _substeps.
@@ -284,8 +292,11 @@ class SeaPlant:
             hj, v, fc, fs = h * self._inv_ja[j], self._v[j], self._fc[j], self._fs[j]
             g, be, te = h * self._inv_je[j], self._be[j], float(text[j])
             stuck, sat, tau = bool(self._stuck[j]), False, 0.0
+            filt = self._td[j] > 0.0
+            alpha = -math.expm1(-h / self._td[j]) if filt else 1.0
+            w_m = float(self._w_m[j]) if filt else w_a
             for _ in range(n_sub):
-                e = wref - w_a
+                e = wref - w_m
                 raw = pi * e + z                              # unsaturated tau_A
                 tau = min(max(raw, -tmax), tmax)
                 if tau != raw:
@@ -303,9 +314,10 @@ class SeaPlant:
                 stuck = thr > 0.0 and abs(w_star) <= thr
                 w_a = 0.0 if stuck else w_star - math.copysign(thr, w_star)
                 phi_a += h * w_a
+                w_m = w_m + alpha * (w_a - w_m) if filt else w_a
                 w_l += g * (tau_l - be * w_l + te)
                 phi_l += h * w_l
-            self._phi_a[j], self._w_a[j], self._z[j] = phi_a, w_a, z
+            self._phi_a[j], self._w_a[j], self._z[j], self._w_m[j] = phi_a, w_a, z, w_m
             self._phi_l[j], self._w_l[j] = phi_l, w_l
             self._tau[j], self._stuck[j], sat_any[j] = tau, stuck, sat
         return sat_any

@@ -11,6 +11,12 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>rehab_common</exec_depend>
   <exec_depend>rehab_session</exec_depend>
+  <!-- imported by the analyses/benches, and their nodes are the ones the scenarios start -->
+  <exec_depend>rehab_msgs</exec_depend>
+  <exec_depend>rehab_control</exec_depend>
+  <exec_depend>rehab_description</exec_depend>
+  <exec_depend>rehab_estimation</exec_depend>
+  <exec_depend>rehab_sim</exec_depend>
   <export>
     <build_type>ament_python</build_type>
   </export>

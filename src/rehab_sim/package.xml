@@ -9,12 +9,14 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rehab_common</exec_depend>
   <exec_depend>rehab_msgs</exec_depend>
+  <exec_depend>rehab_description</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>rehab_control</test_depend>
   <export>
     <build_type>ament_python</build_type>
   </export>

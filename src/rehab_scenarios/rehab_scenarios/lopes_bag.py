@@ -1,4 +1,4 @@
-"""Read the LOPES scenario series out of a bag: joint states, SEA state, applied references."""
+"""Read the LOPES scenario series out of a bag: joint states, SEA state, applied references, stamps."""
 from __future__ import annotations
 
 from collections import defaultdict
@@ -11,7 +11,9 @@ from rehab_session.core.bag_reader import BagReader
 
 APPLIED = '/sea_torque_controller/applied_reference'
 CUFF = '/lopes/interaction_torques'
-TOPICS = ('/joint_states', '/lopes/sea_state', APPLIED, CUFF, '/diagnostics')
+TRUTH = '/sim/lopes/ground_truth'   # wearer's desired leg angles (evaluation only)
+COMMAND = '/lopes/command'          # header.stamp = the state stamp it answers (lockstep key)
+TOPICS = ('/joint_states', '/lopes/sea_state', APPLIED, CUFF, TRUTH, '/diagnostics')
 
 
 def _stamp_ns(msg) -> int:
@@ -21,13 +23,14 @@ def _stamp_ns(msg) -> int:
 def read_lopes_series(bag_dir: Path, joints: Sequence[str]) -> Tuple[Dict[str, Tuple[np.ndarray, np.ndarray]],
                                                                      Dict[str, Dict[str, str]]]:
     """{series: (t_s, values[N, len(joints)])} for 'angle', 'spring_torque', 'torque_ref', 'angle_ref',
-    'stiffness' (applied P) and 'cuff_torque' (leg joints only), deduplicated by stamp, and
+    'stiffness' (applied P), 'cuff_torque' and 'desired_angle' (the wearer's normal pattern; leg
+    joints only), deduplicated by stamp, and
     {diagnostic status name: last key/values}."""
     rows: Dict[str, Dict[int, List[float]]] = defaultdict(dict)
     diagnostics: Dict[str, Dict[str, str]] = {}
     fields = {'/joint_states': (('angle', 'position'),), '/lopes/sea_state': (('spring_torque', 'spring_torque_nm'),),
               APPLIED: (('torque_ref', 'torque_nm'), ('angle_ref', 'angle_ref_rad'), ('stiffness', 'stiffness_nm_rad')),
-              CUFF: (('cuff_torque', 'effort'),)}
+              CUFF: (('cuff_torque', 'effort'),), TRUTH: (('desired_angle', 'position'),)}
     for item in BagReader(Path(bag_dir)).messages(TOPICS):
         m = item.message
         if item.topic == '/diagnostics':
@@ -61,3 +64,11 @@ def common(series: Dict[str, Tuple[np.ndarray, np.ndarray]], *names: str) -> Tup
         s = np.round(series[name][0] * 1e9).astype(np.int64)
         out.append(series[name][1][np.searchsorted(s, stamps)])
     return tuple(out)
+
+
+def read_header_stamps(bag_dir: Path, topics: Sequence[str] = ('/joint_states', COMMAND)) -> Dict[str, np.ndarray]:
+    """{topic: header stamps of every recorded message, ns, in log order (repeats kept)} for topics."""
+    stamps: Dict[str, List[int]] = {t: [] for t in topics}
+    for item in BagReader(Path(bag_dir)).messages(tuple(topics)):
+        stamps[item.topic].append(_stamp_ns(item.message))
+    return {t: np.array(v, dtype=np.int64) for t, v in stamps.items()}

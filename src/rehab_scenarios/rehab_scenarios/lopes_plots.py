@@ -3,6 +3,7 @@
 - sea_bandwidth: Bode magnitude and phase of tau_L/tau_L,ref with the -3 dB point (spec SEA-T7).
 - lopes_impedance(_above): joint angle and reference vs time, with the stiffness and the bound.
 - lopes_zero_torque: SEA spring (interaction) torque and cuff torque per leg joint over the gait.
+- lopes_vmc: the assisted ankle's height vs its normal pattern, and the vertical VMC force.
 """
 from __future__ import annotations
 
@@ -76,3 +77,19 @@ def plot_zero_torque(t_s: np.ndarray, spring_nm: np.ndarray, joints: Sequence[st
     ax[0].legend(fontsize=8, loc='upper right')
     ax[-1].set_xlabel('simulated time [s]')
     return _save(fig, out_dir, 'zero_torque.png')
+
+
+def plot_vmc(t_s: np.ndarray, ankle_z_m: np.ndarray, normal_z_m: np.ndarray, force_z_n: np.ndarray, leg: str,
+             stiffness_n_m: float, out_dir: Path) -> Path:
+    """Ankle height (relative to the hip) of the VMC leg and of the normal pattern; vertical force."""
+    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    ax[0].plot(t_s, ankle_z_m, label=f'{leg} ankle (exoskeleton)')
+    ax[0].plot(t_s, normal_z_m, '--', label='normal pattern')
+    ax[0].set_ylabel('ankle z rel. hip [m]')
+    ax[0].set_title(f'VMC step-height spring {stiffness_n_m:g} N/m on the {leg} leg (thesis §2.3.3, App. B)')
+    ax[0].legend(fontsize=8)
+    ax[1].plot(t_s, force_z_n, color='C2', label='F_z = (J^T)^-1 tau_ref')
+    ax[1].set_ylabel('vertical force [N]')
+    ax[1].set_xlabel('simulated time [s]')
+    ax[1].legend(fontsize=8)
+    return _save(fig, out_dir, 'vmc.png')

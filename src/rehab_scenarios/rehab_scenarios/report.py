@@ -4,16 +4,16 @@ from __future__ import annotations
 import json
 from pathlib import Path
 import sys
-from typing import Dict, Optional
+from typing import Dict, List, Mapping, Optional
 
-from rehab_scenarios.lopes_report import LOPES_ANALYSES
+from rehab_scenarios.lopes_report import LOPES_ANALYSES, LOPES_HEADLINES
 from rehab_scenarios.scenario_types import Scenario
 from rehab_session.core.bag_reader import BagError
 
-HEADLINE = ('oscillator_final_frequency_rad_s', 'oscillator_convergence_time_s',
-            'angle_estimate_rms_error_rad', 'human_torque_rms_nm', 'interaction_force_rms_n',
-            'deadline_misses', 'real_time_factor', 'command_latency_median_ms',
-            'command_latency_p99_ms')
+KNEE_HEADLINE = ('oscillator_final_frequency_rad_s', 'oscillator_convergence_time_s',
+                 'angle_estimate_rms_error_rad', 'human_torque_rms_nm', 'interaction_force_rms_n',
+                 'deadline_misses', 'real_time_factor', 'command_latency_median_ms',
+                 'command_latency_p99_ms')
 
 
 def knee_assist_report(bag: Path, plots: Path, wall_s: float) -> Dict[str, Optional[float]]:
@@ -39,6 +39,17 @@ def knee_assist_report(bag: Path, plots: Path, wall_s: float) -> Dict[str, Optio
 
 
 ANALYSES = {'knee_assist': knee_assist_report, **LOPES_ANALYSES}
+#: analysis -> metrics printed after a run, in this order (keyed like ANALYSES)
+HEADLINES = {'knee_assist': KNEE_HEADLINE, **LOPES_HEADLINES}
+
+
+def headline(analysis: str, metrics: Mapping) -> List[str]:
+    """The lines printed after a run: the analysis's own HEADLINES keys (all scalars if it has none)."""
+    keys = HEADLINES.get(analysis) or tuple(sorted(k for k, v in metrics.items()
+                                                   if isinstance(v, (int, float)) or v is None))
+    width = max([34] + [len(k) for k in keys])
+    return [f'  {k:{width}s} {metrics.get(k):.4g}' if isinstance(metrics.get(k), float)
+            else f'  {k:{width}s} {metrics.get(k)}' for k in keys]
 
 
 def write_report(scenario: Scenario, out: Path, wall_s: float) -> int:
@@ -53,7 +64,5 @@ def write_report(scenario: Scenario, out: Path, wall_s: float) -> int:
     print(f'bag:     {out / "bag"}')
     print(f'plots:   {out / "plots"}')
     print(f'metrics: {out / "metrics.json"}')
-    for key in HEADLINE:
-        value = metrics.get(key)
-        print(f'  {key:34s} {value:.4g}' if isinstance(value, float) else f'  {key:34s} {value}')
+    print('\n'.join(headline(scenario.analysis, metrics)))
     return 0

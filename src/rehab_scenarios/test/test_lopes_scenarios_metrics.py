@@ -4,10 +4,12 @@ import math
 import numpy as np
 import pytest
 
-from rehab_scenarios.lopes_metrics import bandwidth_metrics, envelope_metrics, torque_metrics
+from rehab_scenarios import report
+from rehab_scenarios.lopes_metrics import bandwidth_metrics, command_rate_metrics, envelope_metrics, torque_metrics
 from rehab_scenarios.lopes_plots import plot_bandwidth, plot_impedance, plot_zero_torque
-from rehab_scenarios.lopes_report import LOPES_ANALYSES
+from rehab_scenarios.lopes_report import LOPES_ANALYSES, LOPES_HEADLINES
 from rehab_scenarios.lopes_scenarios import LOPES_SCENARIOS, MULTISINE
+from rehab_scenarios.scenarios import SCENARIOS
 
 
 def test_scenarios_registered_with_analyses():
@@ -46,3 +48,36 @@ def test_torque_and_envelope_metrics(tmp_path):
     q = 0.05 * np.sin(2 * np.pi * 4 * t)
     assert plot_impedance(t, q, 0 * q, 'knee', 213.0, 193.75, tmp_path).name == 'impedance_above.png'
     assert plot_zero_torque(t[:100], tau, ['a', 'b'], tmp_path, t[:100], tau).is_file()
+
+
+def test_command_rate_counts_one_answer_per_1_ms_state():
+    # spec SEA-C3: states every 1 ms from 0 to 2.5 s (2501), each answered once with its stamp
+    states = np.arange(2501, dtype=np.int64) * 1_000_000
+    m = command_rate_metrics(np.concatenate([states[:1], states]), states)   # first state re-sent: one tick
+    assert m == {'command_rate_hz': 1000.0, 'commands_missing': 0, 'commands_unmatched': 0,
+                 'commands_duplicated': 0, 'commands_per_simulated_second': [1000, 1000]}
+    # one tick skipped, one answered twice, one command with a stamp no state had
+    commands = np.concatenate([np.delete(states, 1700), states[5:6], [states[-1] + 500_000]])
+    m = command_rate_metrics(states, commands)
+    assert (m['commands_missing'], m['commands_duplicated'], m['commands_unmatched']) == (1, 1, 1)
+    assert m['commands_per_simulated_second'] == [1000, 999]
+    assert m['command_rate_hz'] == pytest.approx(2499 / 2.5)
+    assert command_rate_metrics(states, states[:0])['command_rate_hz'] is None
+
+
+def test_headline_prints_the_scenarios_own_metrics(tmp_path, monkeypatch, capsys):
+    assert set(report.HEADLINES) == set(report.ANALYSES)
+    assert all(report.HEADLINES[s.analysis] for s in SCENARIOS.values())
+    fake = {'bandwidth_hz': 14.81, 'phase_at_bandwidth_deg': -116.2, 'bandwidth_drop_hz': -0.21,
+            'command_rate_hz': 1000.0, 'commands_missing': 0, 'deadline_misses': 0, 'real_time_factor': 0.25,
+            'command_latency_median_ms': 1.9, 'command_latency_p99_ms': 4.8, 'human_torque_rms_nm': 3.0}
+    monkeypatch.setitem(report.ANALYSES, 'sea_bandwidth', lambda bag, plots, wall_s: dict(fake))
+    assert report.write_report(SCENARIOS['sea_bandwidth'], tmp_path, 1.0) == 0
+    printed = {line.split()[0]: line.split()[1] for line in capsys.readouterr().out.splitlines()
+               if line.startswith('  ')}
+    assert list(printed) == list(LOPES_HEADLINES['sea_bandwidth'])     # not the knee keys
+    assert printed['bandwidth_hz'] == '14.81' and printed['commands_missing'] == '0'
+    assert 'human_torque_rms_nm' not in printed and 'oscillator_final_frequency_rad_s' not in printed
+    zero = report.headline('lopes_zero_torque', {'interaction_torque_peak_nm.left_knee_flexion': 7.61})
+    assert ['interaction_torque_peak_nm.left_knee_flexion', '7.61'] in [line.split() for line in zero]
+    assert report.headline('knee_assist', {})[0].split() == ['oscillator_final_frequency_rad_s', 'None']

@@ -7,6 +7,8 @@
   first 0.1 s after the step).
 - lopes_zero_torque (thesis §2.4.1): the wearer walks, every SEA in zero-torque mode; peak spring
   (interaction) torques in a sane band (thesis hardware: ~5 Nm).
+Every run (spec SEA-C3): each recorded state has exactly one command with its stamp, so the
+controller ran at exactly 1000 Hz of simulated time and every whole simulated second holds 1000.
 Durations are cut to 2.5 simulated seconds where the scenario allows it.
 """
 import json
@@ -15,7 +17,9 @@ import pytest
 
 from rehab_common.testing.ros_graph import isolated_domain
 from rehab_scenarios.lopes_report import LEG_JOINTS
+from rehab_scenarios.report import HEADLINES
 from rehab_scenarios.runner import main
+from rehab_scenarios.scenarios import SCENARIOS
 
 
 def run(name, tmp_path, monkeypatch, duration=None):
@@ -26,6 +30,16 @@ def run(name, tmp_path, monkeypatch, duration=None):
     return json.loads((tmp_path / name / 'metrics.json').read_text()), tmp_path / name / 'plots'
 
 
+def assert_one_command_per_tick(m):
+    # spec SEA-C3: the controller answers every 1 ms state once, with its stamp (lockstep key)
+    assert m['command_rate_hz'] == pytest.approx(1000.0, rel=1e-9), m['command_rate_hz']
+    assert (m['commands_missing'], m['commands_unmatched'], m['commands_duplicated']) == (0, 0, 0), m
+    assert m['commands_per_simulated_second'] and set(m['commands_per_simulated_second']) == {1000}, m
+    # and the headline scripts/scenario prints names metrics this scenario's analysis produced
+    analysis = SCENARIOS[m['scenario']].analysis
+    assert all(m.get(k) is not None for k in HEADLINES[analysis]), [k for k in HEADLINES[analysis] if m.get(k) is None]
+
+
 def test_sea_bandwidth_reproduces_the_linear_model(tmp_path, monkeypatch):
     m, plots = run('sea_bandwidth', tmp_path, monkeypatch)
     print(f"sea_bandwidth: {m['bandwidth_hz']:.2f} Hz, {m['phase_at_bandwidth_deg']:.1f} deg, "
@@ -33,6 +47,7 @@ def test_sea_bandwidth_reproduces_the_linear_model(tmp_path, monkeypatch):
     assert m['bandwidth_hz'] == pytest.approx(14.6, abs=1.5)
     assert m['phase_at_bandwidth_deg'] == pytest.approx(-111.0, abs=10.0)
     assert m['deadline_misses'] == 0
+    assert_one_command_per_tick(m)
     assert (plots / 'sea_bandwidth.png').stat().st_size > 0
 
 
@@ -50,6 +65,8 @@ def test_impedance_decays_below_the_bound_and_grows_above(tmp_path, monkeypatch)
     assert above['oscillation_grows'] and above['oscillation_envelope_ratio'] > 1.5
     assert above['oscillation_peak_late_rad'] > 4 * below['oscillation_peak_late_rad']
     assert below['deadline_misses'] == 0 and above['deadline_misses'] == 0
+    assert_one_command_per_tick(below)
+    assert_one_command_per_tick(above)
     assert (plots_below / 'impedance_below.png').is_file() and (plots_above / 'impedance_above.png').is_file()
 
 
@@ -62,4 +79,5 @@ def test_zero_torque_walking_keeps_interaction_torques_small(tmp_path, monkeypat
     assert all(0.05 < p < 15.0 for p in peaks.values()), peaks   # thesis hardware: ~5 Nm
     assert all(0.0 < r <= p for r, p in zip(rms.values(), peaks.values()))
     assert m['deadline_misses'] == 0 and m['real_time_factor'] > 0
+    assert_one_command_per_tick(m)
     assert (plots / 'zero_torque.png').is_file()

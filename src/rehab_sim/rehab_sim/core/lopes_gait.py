@@ -18,6 +18,13 @@ L = 1.25 m * sqrt(v / 1 m/s), so stride frequency f = v / L = 0.8 Hz * sqrt(v), 
 scales with 0.6 + 0.4 min(v, 1.2)/1.2 (slow walking has smaller ranges). v = 0 means standing:
 all desired angles 0 and the phase frozen.
 
+Peak joint velocities of the pattern at 3 km/h (0.8333 m/s): knee 4.2 rad/s (terminal swing, 87 %
+of the cycle; at most 3.6 rad/s in stance), hip flexion 2.4 rad/s. They set the zero-torque
+interaction peaks: the SEA loop's residual there is tau_L = -b phi_L' with b = (P_i + v)/(1 + P_i P_o)
+= 1.8 Nm s/rad (thesis gains, v = 4), i.e. ~7.9 Nm at the knee (docs/interfaces.md, lopes_sim notes;
+test_lopes_zero_torque_peaks.py). Kept: the thesis's ~5 Nm (Fig. 2.8) is a joint moved by hand at
+unstated velocities, not walking, so it gives no reason to change this pattern.
+
 Stride-to-stride variability (ASSUMED, healthy stride-time CV of about 2 %): at every left heel
 strike the stride time is redrawn as T (1 + cv N(0, 1)), clipped to +-20 %, from a seeded
 generator, so runs with the same seed are identical.

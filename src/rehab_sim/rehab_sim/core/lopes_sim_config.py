@@ -22,6 +22,17 @@ Body-weight support (ASSUMED): the passive pelvis_vertical DoF gets
 F_z = f m_v g - k z - c z', with m_v the total mass moving vertically (pelvis frame, both
 exoskeleton legs and the whole wearer), f = bws_fraction (1 = full support, needed while the
 treadmill contact is left out), k = 2000 N/m and c = 400 N s/m (the support's compliance).
+
+Drive and transmission (rehab_sim.core.sea_params, sea_plant): the drive's inner PI
+motor-velocity loop P_i, I_i of thesis eq. (2.5)/(2.7) (§2.4.1: P_i = 5, I_i = P_i/3) is set for
+the rotary joints; the pelvis SEAs get P_i, I_i scaled by m_A/J_A as in lopes_joint_params. The
+drive's motor-velocity filter T_d of eq. (2.7) (0 = w_A used directly, the LOPES case of §2.4.1)
+is a time constant and applies unscaled to all 8 SEAs. The
+non-ideal transmission of spec SEA-P4 (Coulomb friction with breakaway level, backlash, Bowden
+cable elasticity, spring-pair preload) is NOT from the source (no values given, spec §6 item 9),
+OFF by default, and applies to the six rotary leg SEAs only; the pelvis SEAs stay ideal.
+0 means "off" for cable_stiffness_nm_rad (rigid cable) and spring_preload_torque_nm (the
+springs never go slack); the preload torque T_p maps to the slack deflection d_0 = T_p/K.
 """
 from __future__ import annotations
 
@@ -47,6 +58,16 @@ class LopesSimConfig:
     drive_substep_s: float = 1e-4                # SeaPlant drive-PI / spring substep, s
     off_relax_rate_1_s: float = 10.0             # MODE_OFF: omega_ref = qd - rate (phi_A - phi_L), 1/s
     restrained: bool = False                     # exoskeleton joints locked at 0 (bandwidth test)
+    # Drive inner PI (thesis eq. (2.5), §2.4.1), rotary values; pelvis scaled by m_A/J_A.
+    drive_p_nms_rad: float = 5.0                 # P_i, Nm/(rad/s)
+    drive_i_nm_rad: float = 5.0 / 3.0            # I_i, Nm/rad (= Nm/(rad/s) per s)
+    drive_velocity_filter_s: float = 0.0         # T_d of eq. (2.7), all 8 SEAs, s (0 = off, LOPES)
+    # Non-ideal transmission of the rotary SEAs (spec SEA-P4, NOT from the source, 0 = off).
+    coulomb_friction_nm: float = 0.0             # motor-side kinetic Coulomb friction, Nm
+    static_friction_nm: float = 0.0              # breakaway level, Nm (0 = the Coulomb level)
+    backlash_rad: float = 0.0                    # total play width between motor and spring, rad
+    cable_stiffness_nm_rad: float = 0.0          # Bowden cable in series, Nm/rad (0 = rigid)
+    spring_preload_torque_nm: float = 0.0        # spring-pair pretension torque, Nm (0 = never slack)
     # Body-weight support of the passive pelvis_vertical DoF.
     bws_fraction: float = 1.0                    # share of the vertically moving weight carried, -
     bws_stiffness_n_m: float = 2000.0            # support spring, N/m
@@ -75,7 +96,7 @@ class LopesSimConfig:
             elif isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise ValueError(f'{f.name} must be a finite number, got {v!r}')
         positive = ('timestep_s', 'hip_knee_stiffness_nm_rad', 'motor_torque_limit_nm',
-                    'motor_velocity_limit_rad_s', 'drive_substep_s', 'wearer_mass_kg',
+                    'motor_velocity_limit_rad_s', 'drive_substep_s', 'drive_p_nms_rad', 'wearer_mass_kg',
                     'cuff_stiffness_nm_rad', 'wearer_hip_limit_nm', 'wearer_knee_limit_nm',
                     'wearer_abduction_limit_nm')
         for name in positive:
@@ -93,5 +114,8 @@ class LopesSimConfig:
                 raise ValueError(f'{name} must be in [0, 1], got {getattr(self, name)}')
         if self.walking_speed_m_s > 2.0:
             raise ValueError(f'walking_speed_m_s must be in [0, 2] m/s, got {self.walking_speed_m_s}')
+        if 0.0 < self.static_friction_nm < self.coulomb_friction_nm:
+            raise ValueError(f'static_friction_nm must be 0 or >= coulomb_friction_nm '
+                             f'({self.coulomb_friction_nm}), got {self.static_friction_nm}')
         if self.stride_time_cv > 0.2:
             raise ValueError(f'stride_time_cv must be in [0, 0.2], got {self.stride_time_cv}')

@@ -18,8 +18,10 @@ joint, positive towards +q: tau_c = k_c (q_w - q_e) + c_c (q_w' - q_e').
 
 NOT modelled: treadmill ground contact (there is no foot/ground contact at all: the legs swing
 in the air, so stance-phase loads are absent and the pelvis is held up by the support force
-alone), Bowden-cable friction, backlash and elasticity (thesis §1.2 lists them as unmodelled
-too), spring pretension loss, the pelvis harness compliance and the wearer's pelvis forces.
+alone), the pelvis harness compliance and the wearer's pelvis forces. Optional, OFF by default
+(spec SEA-P4, NOT from the source; the thesis's analysis neglects them too): Bowden-cable
+friction / stick-slip, backlash and elasticity and the spring-pair pretension loss of the six
+rotary leg SEAs (lopes_sim_config, sea_config below); the pelvis SEAs stay ideal.
 
 Stepping: one tick = config.timestep_s (1 ms). Per tick: (1) the SEA drive reference is chosen
 per joint (MODE_MOTOR_VELOCITY value, or for MODE_OFF omega_ref = q' - r (phi_A - phi_L));
@@ -38,6 +40,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+import math
 from typing import Optional, Tuple
 
 import mujoco
@@ -164,17 +167,29 @@ def build_lopes_model(urdf_path: str, config: LopesSimConfig) -> mujoco.MjModel:
 def sea_config(c: LopesSimConfig) -> SeaPlantConfig:
     """SeaPlant parameters of the 8 LOPES SEAs (Table A.2 via lopes_joint_params) with overrides.
 
-    Rotary joints take viscous friction, hip/knee stiffness and the motor limits from c; the pelvis
-    SEAs keep lopes_joint_params' m_A/J_A scaling of friction and limits.
+    Rotary joints take viscous friction, hip/knee stiffness, the motor limits and the drive PI
+    (P_i, I_i of thesis eq. (2.5)) from c; the pelvis SEAs keep lopes_joint_params' m_A/J_A
+    scaling of friction, limits and drive gains. The drive's velocity filter T_d (eq. (2.7))
+    goes unscaled into all 8 SEAs. The SEA-P4 transmission (c's 0 = off) goes
+    into the six rotary SEAs only (preload torque T_p -> slack deflection d_0 = T_p/K).
     """
     base = lopes_joint_params(viscous_scale=c.viscous_friction_nms_rad / 4.0)
     joints = []
     for name, p in zip(ACTUATED_JOINT_NAMES, base):
         r = p.motor_inertia_kg_m2 / 0.13
         p = dataclasses.replace(p, motor_torque_limit_nm=c.motor_torque_limit_nm * r,
-                                motor_velocity_limit_rad_s=c.motor_velocity_limit_rad_s / r)
+                                motor_velocity_limit_rad_s=c.motor_velocity_limit_rad_s / r,
+                                drive_p_nm_s_per_rad=c.drive_p_nms_rad * r, drive_i_nm_per_rad=c.drive_i_nm_rad * r,
+                                drive_velocity_filter_s=c.drive_velocity_filter_s)
         if name.endswith(('hip_flexion', 'knee_flexion')):
             p = dataclasses.replace(p, spring_stiffness_nm_per_rad=c.hip_knee_stiffness_nm_rad)
+        if not name.startswith('pelvis'):
+            preload = c.spring_preload_torque_nm / p.spring_stiffness_nm_per_rad
+            p = dataclasses.replace(
+                p, coulomb_friction_nm=c.coulomb_friction_nm, static_friction_nm=c.static_friction_nm,
+                backlash_rad=c.backlash_rad,
+                cable_stiffness_nm_per_rad=c.cable_stiffness_nm_rad or math.inf,
+                spring_preload_deflection_rad=preload or math.inf)
         joints.append(p)
     return SeaPlantConfig(joints=tuple(joints), substep_s=c.drive_substep_s)
 

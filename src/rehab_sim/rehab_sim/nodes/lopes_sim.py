@@ -52,6 +52,22 @@ PARAMETERS = (
               0.1, 1000.0, read_only=True),
     ParamSpec('sea.motor_velocity_limit_rad_s', 14.0, 'motor velocity reference limit, ASSUMED [rad/s]',
               0.1, 200.0, read_only=True),
+    ParamSpec('sea.drive_p_gain_nms_rad', 5.0, "drive's inner P_i, eq. (2.5), thesis §2.4.1; pelvis x m_A/J_A "
+              '[Nm/(rad/s)]', 0.01, 100.0, read_only=True),
+    ParamSpec('sea.drive_i_gain_nm_rad', 5.0 / 3.0, "drive's inner I_i, eq. (2.5), §2.4.1: P_i/3; pelvis x m_A/J_A "
+              '[Nm/rad]', 0.0, 100.0, read_only=True),
+    ParamSpec('sea.drive_velocity_filter_s', 0.0, "drive's motor-velocity filter T_d, eq. (2.7), thesis §2.4.1: "
+              '0 = off (LOPES), all 8 SEAs [s]', 0.0, 0.1, read_only=True),
+    ParamSpec('sea.coulomb_friction_nm', 0.0, 'SEA-P4 motor-side Coulomb friction, leg SEAs, NOT from the source, '
+              '0 = off [Nm]', 0.0, 20.0, read_only=True),
+    ParamSpec('sea.static_friction_nm', 0.0, 'SEA-P4 breakaway (stick-slip) level, 0 = the Coulomb level [Nm]',
+              0.0, 20.0, read_only=True),
+    ParamSpec('sea.backlash_rad', 0.0, 'SEA-P4 total play width motor-spring, leg SEAs, 0 = off [rad]', 0.0, 0.2,
+              read_only=True),
+    ParamSpec('sea.cable_stiffness_nm_rad', 0.0, 'SEA-P4 Bowden cable in series, leg SEAs, 0 = rigid [Nm/rad]',
+              0.0, 1e5, read_only=True),
+    ParamSpec('sea.spring_preload_torque_nm', 0.0, 'SEA-P4 spring-pair pretension (beyond: one spring slack, K/2), '
+              '0 = never slack [Nm]', 0.0, 1000.0, read_only=True),
     ParamSpec('wearer.enabled', True, 'simulate the wearer (torso, legs, cuffs)', read_only=True),
     ParamSpec('wearer.mass_kg', 75.0, 'wearer body mass [kg]', 30.0, 150.0, read_only=True),
     ParamSpec('wearer.walking_speed_m_s', 0.8333, 'treadmill walking speed, 0 = standing [m/s]', 0.0, 2.0),
@@ -63,17 +79,29 @@ PARAMETERS = (
 )
 
 
+#: parameter -> LopesSimConfig field
+CONFIG_FIELDS = {
+    'restrained': 'restrained', 'sea.viscous_friction_nms_rad': 'viscous_friction_nms_rad',
+    'sea.hip_knee_stiffness_nm_rad': 'hip_knee_stiffness_nm_rad', 'sea.motor_torque_limit_nm': 'motor_torque_limit_nm',
+    'sea.motor_velocity_limit_rad_s': 'motor_velocity_limit_rad_s', 'sea.drive_p_gain_nms_rad': 'drive_p_nms_rad',
+    'sea.drive_i_gain_nm_rad': 'drive_i_nm_rad', 'sea.drive_velocity_filter_s': 'drive_velocity_filter_s',
+    'sea.coulomb_friction_nm': 'coulomb_friction_nm',
+    'sea.static_friction_nm': 'static_friction_nm', 'sea.backlash_rad': 'backlash_rad',
+    'sea.cable_stiffness_nm_rad': 'cable_stiffness_nm_rad', 'sea.spring_preload_torque_nm': 'spring_preload_torque_nm',
+    'wearer.enabled': 'wearer_enabled', 'wearer.mass_kg': 'wearer_mass_kg',
+    'wearer.walking_speed_m_s': 'walking_speed_m_s', 'wearer.weakness_left': 'weakness_left',
+    'wearer.weakness_right': 'weakness_right', 'wearer.stride_time_cv': 'stride_time_cv',
+    'wearer.body_weight_support': 'bws_fraction'}
+
+
 def build_config(v: Dict[str, Any]) -> LopesSimConfig:
-    """Parameters -> simulator config (raises ValueError naming the bad field)."""
-    return LopesSimConfig(
-        restrained=v['restrained'], viscous_friction_nms_rad=v['sea.viscous_friction_nms_rad'],
-        hip_knee_stiffness_nm_rad=v['sea.hip_knee_stiffness_nm_rad'],
-        motor_torque_limit_nm=v['sea.motor_torque_limit_nm'],
-        motor_velocity_limit_rad_s=v['sea.motor_velocity_limit_rad_s'],
-        wearer_enabled=v['wearer.enabled'], wearer_mass_kg=v['wearer.mass_kg'],
-        walking_speed_m_s=v['wearer.walking_speed_m_s'], weakness_left=v['wearer.weakness_left'],
-        weakness_right=v['wearer.weakness_right'], stride_time_cv=v['wearer.stride_time_cv'],
-        bws_fraction=v['wearer.body_weight_support'])
+    """Parameters -> simulator config; raises ValueError '<parameter>: <why>'."""
+    try:
+        return LopesSimConfig(**{f: v[name] for name, f in CONFIG_FIELDS.items()})
+    except ValueError as err:
+        text = str(err)
+        name = next((n for n, f in CONFIG_FIELDS.items() if text.startswith(f + ' ')), None)
+        raise ValueError(f'{name}: {text[len(CONFIG_FIELDS[name]) + 1:]}' if name else text) from None
 
 
 def resolve_urdf(path: str) -> str:

@@ -50,3 +50,14 @@ def test_inputs_not_required_are_not_waited_for():
 def test_timeout_must_be_positive():
     with pytest.raises(ValueError):
         TickSync(('force',), exact=True, timeout_ns=0)
+
+
+def test_each_input_has_its_own_timeout():
+    """A mapping gives each input its own staleness limit; an incomplete mapping is refused."""
+    sync = TickSync(('force', 'oscillator'), exact=False, timeout_ns={'force': 5 * MS, 'oscillator': 50 * MS})
+    sync.push_input('force', 0, 'f0')
+    sync.push_input('oscillator', 0, 'o0')
+    (tick,) = sync.push_state(10 * MS, 's')
+    assert tick.inputs == {'force': None, 'oscillator': 'o0'}
+    with pytest.raises(ValueError):
+        TickSync(('force', 'oscillator'), exact=True, timeout_ns={'force': MS})

@@ -54,6 +54,15 @@ class GraphWatcher(Node):
                 missing.add(topic)
         return missing
 
+    def not_listening(self, simulator: str, nodes: Iterable[str]) -> Set[str]:
+        """Nodes among `nodes` that subscribe to none of the simulator's topics yet. Every node of
+        a scenario reacts to the simulator's state; one started before its subscriptions exist
+        would miss the first lockstep ticks."""
+        sim_topics = {t for t, _ in self.get_topic_names_and_types()
+                      if any(i.node_name == simulator for i in self.get_publishers_info_by_topic(t))}
+        listening = {i.node_name for t in sim_topics for i in self.get_subscriptions_info_by_topic(t)}
+        return set(nodes) - listening
+
     def call_trigger(self, service: str, timeout_s: float) -> str:
         """Call a std_srvs/Trigger service; return '' on success or why it failed."""
         client = self.create_client(Trigger, service)

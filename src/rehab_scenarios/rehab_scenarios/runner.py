@@ -109,12 +109,14 @@ class ScenarioRun:
             dead = self._dead()
             if dead:
                 return dead
-            if names <= watcher.node_names() and not watcher.recorder_missing(RECORDER, names):
+            deaf = watcher.not_listening(self.scenario.simulator, names - {self.scenario.simulator, RECORDER})
+            if names <= watcher.node_names() and not watcher.recorder_missing(RECORDER, names) and not deaf:
                 watcher.spin_for(0.5)  # discovery settles on both sides
                 return watcher.call_trigger(f'/{self.scenario.simulator}/start', 10.0) or None
         return f'graph not ready after {READY_TIMEOUT_S:.0f} s: waiting for nodes ' \
                f'{sorted(names - watcher.node_names())}, recorder topics ' \
-               f'{sorted(watcher.recorder_missing(RECORDER, names))}'
+               f'{sorted(watcher.recorder_missing(RECORDER, names))}, subscribers to the simulator ' \
+               f'{sorted(deaf)}'
 
     def _run(self, watcher) -> Optional[str]:
         start = time.monotonic()

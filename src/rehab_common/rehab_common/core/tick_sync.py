@@ -8,12 +8,13 @@ sensors are not stamped together) the latest sample of each input is used at onc
 input older than `timeout_ns` counts as stale and is handed over as None, so the controller can
 fall back to its safe output; a newer trigger never waits behind an older one. In exact mode a
 tick also waits for an input that has never been seen (start-up): the next trigger releases it.
+`timeout_ns` is one value for every input, or a mapping input -> timeout.
 """
 from __future__ import annotations
 
 from collections import OrderedDict, deque
 from dataclasses import dataclass
-from typing import Any, Deque, Dict, List, Optional, Sequence, Set, Tuple
+from typing import Any, Deque, Dict, List, Mapping, Optional, Sequence, Set, Tuple, Union
 
 KEEP = 64  # samples kept per input for exact matching
 
@@ -30,14 +31,24 @@ class Tick:
 class TickSync:
     """Exact-stamp or latest-sample synchroniser (pure, no clock of its own)."""
 
-    def __init__(self, inputs: Sequence[str], exact: bool, timeout_ns: int) -> None:
-        if timeout_ns <= 0:
-            raise ValueError(f'timeout_ns must be > 0, got {timeout_ns}')
+    def __init__(self, inputs: Sequence[str], exact: bool, timeout_ns: Union[int, Mapping[str, int]]) -> None:
         self.exact = exact
-        self.timeout_ns = timeout_ns
         self.required: Set[str] = set(inputs)
+        self.timeout_ns = timeout_ns
         self._samples: Dict[str, 'OrderedDict[int, Any]'] = {name: OrderedDict() for name in inputs}
         self._pending: Deque[Tuple[int, Any]] = deque()
+
+    @property
+    def timeout_ns(self) -> Dict[str, int]:
+        """Staleness limit of each input [ns]."""
+        return dict(self._timeouts)
+
+    @timeout_ns.setter
+    def timeout_ns(self, value: Union[int, Mapping[str, int]]) -> None:
+        timeouts = dict(value) if isinstance(value, Mapping) else {name: value for name in self.required}
+        if set(timeouts) != self.required or any(t <= 0 for t in timeouts.values()):
+            raise ValueError(f'timeout_ns must be > 0 for each of {sorted(self.required)}, got {value}')
+        self._timeouts = timeouts
 
     def push_state(self, stamp_ns: int, state: Any) -> List[Tick]:
         """A trigger sample arrived; older pending ticks are resolved with what is there."""
@@ -74,9 +85,10 @@ class TickSync:
                 continue
             latest = next(reversed(samples), None) if samples else None
             newer_seen = latest is not None and latest > stamp
-            stale = latest is not None and stamp - latest > self.timeout_ns
+            timeout = self._timeouts[name]
+            stale = latest is not None and stamp - latest > timeout
             if self.exact and not (newer_seen or stale or force):
                 return None  # wait: the matching sample is still in flight
-            usable = [s for s in samples if s <= stamp and stamp - s <= self.timeout_ns]
+            usable = [s for s in samples if s <= stamp and stamp - s <= timeout]
             inputs[name] = samples[usable[-1]] if usable else None
         return Tick(stamp, state, inputs)

@@ -3,7 +3,9 @@
 Implements thesis eq. (2.5)-(2.6) (outer PI(D) on spring torque -> motor-velocity reference;
 the inner PI velocity loop of eq. (2.7) runs in the drive) via rehab_control.core.sea_controller.
 Reacts to each /joint_states sample, pairs it with /lopes/sea_state of the same stamp
-(TickSync), takes the newest /lopes/torque_reference stamped at or before it, publishes
+(TickSync), takes the newest /lopes/torque_reference stamped at or before it (or, with
+reference_sync:=exact, waits for the one with the same stamp: lockstep with a reference node
+that answers each state, so a session repeats exactly), publishes
 /lopes/command (MODE_MOTOR_VELOCITY) stamped with the state stamp and echoes the applied
 reference on ~/applied_reference. Stale reference -> zero torque; stale SEA state -> MODE_OFF;
 a joint outside its range of motion latches the zero-torque safe state (~/clear_faults).
@@ -35,6 +37,8 @@ PARAMETERS = (
     ParamSpec('joint_names', list(LOPES_JOINTS), 'actuated joints, sea_params order [-]', read_only=True),
     ParamSpec('sync', 'exact', 'state/SEA-state pairing: exact stamps (lockstep) or latest',
               choices=('exact', 'latest'), read_only=True),
+    ParamSpec('reference_sync', 'latest', 'reference pairing: exact stamp (lockstep, a reference per state; '
+              'needs sync exact) or latest at or before the state', choices=('exact', 'latest'), read_only=True),
     ParamSpec('sea_state_timeout_s', 0.05, 'SEA state older than this is stale -> MODE_OFF [s]', 1e-3, 1.0),
     ParamSpec('reference_timeout_s', 0.05, 'reference older than this -> zero torque [s]', 1e-3, 10.0),
     ParamSpec('gains.p_o', 0.8, 'outer P_o of eq. (2.5), rotary joints [(rad/s)/(N*m)]', 0.0, 10.0),
@@ -57,6 +61,10 @@ PARAMETERS = (
     ParamSpec('motor_velocity_limit_rad_s', 14.0, '|w_A,ref| clamp, rotary joints (assumed) [rad/s]', 0.1, 100.0,
               read_only=True),
 )
+
+
+def _timeouts_ns(v: Dict[str, Any]) -> Dict[str, int]:
+    return {'sea': int(v['sea_state_timeout_s'] * 1e9), 'reference': int(v['reference_timeout_s'] * 1e9)}
 
 
 def gains_of(v: Dict[str, Any]) -> CascadeGains:
@@ -90,6 +98,8 @@ def gain_check(v: Dict[str, Any]):
 
 def config_problem(v: Dict[str, Any]) -> Optional[str]:
     """Why the parameter set is refused (range, config rules, passivity), or None."""
+    if v['reference_sync'] == 'exact' and v['sync'] != 'exact':
+        return 'reference_sync: exact pairing needs sync:=exact'
     try:
         controller_config(v)
         check = gain_check(v)
@@ -110,8 +120,12 @@ class SeaTorqueControllerNode(Node):
         self.joints = list(p['joint_names'])
         self.core = SeaTorqueController(controller_config(p.values), len(self.joints))
         self.state_map, self.sea_map = JointSampleMapper(self.joints), SeaStateMapper(self.joints)
-        self.sync = TickSync(('sea',), exact=p['sync'] == 'exact', timeout_ns=int(p['sea_state_timeout_s'] * 1e9))
-        self.ref_sync = TickSync(('reference',), exact=False, timeout_ns=int(p['reference_timeout_s'] * 1e9))
+        timeouts = _timeouts_ns(p.values)
+        if p['reference_sync'] == 'exact':  # one exact tick of state, SEA state and reference
+            self.sync, self.ref_sync = TickSync(('sea', 'reference'), exact=True, timeout_ns=timeouts), None
+        else:
+            self.sync = TickSync(('sea',), exact=p['sync'] == 'exact', timeout_ns={'sea': timeouts['sea']})
+            self.ref_sync = TickSync(('reference',), exact=False, timeout_ns={'reference': timeouts['reference']})
         self._apply(p.values)
         self.last_ns, self.had_reference = -1, False
         self.pub_cmd = self.create_publisher(ActuatorCommand, '/lopes/command', STREAM_QOS)
@@ -127,8 +141,10 @@ class SeaTorqueControllerNode(Node):
             self.core = SeaTorqueController(controller_config(v), len(self.joints))  # fresh states
             self.core.output.fault[:] = faults   # a latched fault survives a gain change
             self.core._fault[:] = faults
-            self.sync.timeout_ns = int(v['sea_state_timeout_s'] * 1e9)
-            self.ref_sync.timeout_ns = int(v['reference_timeout_s'] * 1e9)
+            timeouts = _timeouts_ns(v)
+            for sync in (self.sync, self.ref_sync):
+                if sync is not None:
+                    sync.timeout_ns = {name: timeouts[name] for name in sync.required}
         check = gain_check(v)
         self.diag.values.update(passive=str(check.passive).lower(), passivity=check.reason or 'passive')
         if not check.passive:
@@ -151,8 +167,7 @@ class SeaTorqueControllerNode(Node):
             self.diag.count('repeated_states')
             return
         state = (self.state_map.position.copy(), self.state_map.velocity.copy())
-        for tick in self.sync.push_state(stamp, state):
-            self._command(tick.stamp_ns, tick.state, tick.inputs['sea'])
+        self._run(self.sync.push_state(stamp, state))
 
     def _on_sea_state(self, msg: SeaState) -> None:
         reason = self.sea_map.map(msg)
@@ -160,17 +175,26 @@ class SeaTorqueControllerNode(Node):
             self.diag.drop('sea_state', reason)
             return
         stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
-        for tick in self.sync.push_input('sea', stamp, self.sea_map.spring_torque.copy()):
-            self._command(tick.stamp_ns, tick.state, tick.inputs['sea'])
+        self._run(self.sync.push_input('sea', stamp, self.sea_map.spring_torque.copy()))
 
     def _on_reference(self, msg: SeaReference) -> None:
         ref, reason = parse_reference(msg, self.joints)
         if reason:
             self.diag.drop('reference', reason)
             return
-        self.ref_sync.push_input('reference', stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec), ref)
+        stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if self.ref_sync is None:
+            self._run(self.sync.push_input('reference', stamp, ref))
+        else:
+            self.ref_sync.push_input('reference', stamp, ref)
 
-    def _command(self, stamp_ns: int, state, spring_torque: Optional[np.ndarray]) -> None:
+    def _run(self, ticks) -> None:
+        for tick in ticks:
+            ref = (tick.inputs['reference'] if self.ref_sync is None
+                   else self.ref_sync.push_state(tick.stamp_ns, None)[0].inputs['reference'])
+            self._command(tick.stamp_ns, tick.state, tick.inputs['sea'], ref)
+
+    def _command(self, stamp_ns: int, state, spring_torque: Optional[np.ndarray], ref) -> None:
         dt = min(max((stamp_ns - self.last_ns) * 1e-9, 1e-6), self.core.config.max_dt_s) \
             if self.last_ns >= 0 else self.core.config.period_s
         self.last_ns = stamp_ns
@@ -182,7 +206,6 @@ class SeaTorqueControllerNode(Node):
             self.core.reset()
             self.pub_cmd.publish(cmd)
             return
-        ref = self.ref_sync.push_state(stamp_ns, None)[0].inputs['reference']
         self._note_reference(ref is not None)
         out = self.core.step(dt, spring_torque, state[0], state[1], *(ref or (np.zeros(len(self.joints), int),)))
         self._report(out)

@@ -24,7 +24,7 @@ def spin(node_factory: Callable[[], Node], args: Optional[List[str]] = None) -> 
         node = node_factory()
         executor = make_executor()
         executor.add_node(node)
-        executor.spin()
+        _spin_maybe_profiled(executor, node.get_name())
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, rclpy.exceptions.InvalidParameterValueException,
@@ -41,16 +41,38 @@ def spin(node_factory: Callable[[], Node], args: Optional[List[str]] = None) -> 
     return code
 
 
-def make_executor():
-    """SingleThreadedExecutor; REHAB_EXECUTOR=events picks rclpy's experimental EventsExecutor.
+def _spin_maybe_profiled(executor, name: str) -> None:
+    """executor.spin(); with REHAB_PROFILE_DIR set, under cProfile, stats in DIR/<node>.prof."""
+    out_dir = os.environ.get('REHAB_PROFILE_DIR')
+    if not out_dir:
+        executor.spin()
+        return
+    import cProfile
+    profiler = cProfile.Profile()
+    try:
+        profiler.runcall(executor.spin)
+    finally:
+        os.makedirs(out_dir, exist_ok=True)
+        profiler.dump_stats(os.path.join(out_dir, f'{name}.prof'))
 
-    Not the default: in the Kilted wheels (rclpy 9.1.2) it busy-spins a core per node and
-    dropped service responses here, and Jazzy's rclpy may not have it.
+
+def make_executor():
+    """LeanExecutor (rehab_common.ros.lean_executor); REHAB_EXECUTOR=single picks rclpy's
+    SingleThreadedExecutor, REHAB_EXECUTOR=events its experimental EventsExecutor.
+
+    Lean is the default because rclpy's own dispatch costs ~0.2 ms of Python per callback here,
+    more than any of our cores (docs/benchmarks.md). The EventsExecutor is not: in the Kilted
+    wheels (rclpy 9.1.2) it busy-spins a core per node and dropped service responses, and
+    Jazzy's rclpy may not have it.
     """
-    if os.environ.get('REHAB_EXECUTOR', 'single') == 'events':
+    choice = os.environ.get('REHAB_EXECUTOR', 'lean')
+    if choice == 'events':
         try:
             from rclpy.experimental import EventsExecutor
             return EventsExecutor()
         except ImportError:
             pass
-    return rclpy.executors.SingleThreadedExecutor()
+    if choice == 'single':
+        return rclpy.executors.SingleThreadedExecutor()
+    from rehab_common.ros.lean_executor import LeanExecutor
+    return LeanExecutor()

@@ -9,7 +9,8 @@ import sys
 import time
 from typing import Dict
 
-from rehab_scenarios.bench.report import machine_line, median_call_us, scenario_metrics, write_section
+from rehab_scenarios.bench.dispatch import dispatch_cost_us
+from rehab_scenarios.bench.report import executor_runs, executor_table, machine_line, median_call_us, write_section
 
 
 def core_costs_us() -> Dict[str, float]:
@@ -52,22 +53,19 @@ def main() -> int:
     """Entry point (`ros2 run` executable)."""
     env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '77'))
     duration = float(os.environ.get('BENCH_DURATION_S', '20'))
-    run = scenario_metrics('knee_assist', env, duration)
+    runs = executor_runs('knee_assist', env, duration)
     hop = hop_round_trip(env)
     costs = core_costs_us()
-    tick_ms = 1.0 / run['real_time_factor']
+    dispatch = dispatch_cost_us()
+    tick_ms = 1.0 / runs['lean']['real_time_factor']
     lines = [
         f'{machine_line()}',
         '',
         f'Lockstep knee_assist graph at 1 kHz, four processes (knee_sim, adaptive_oscillator, '
-        f'knee_assistance, session_recorder), {duration:.0f} s simulated, one run:',
+        f'knee_assistance, session_recorder), {duration:.0f} s simulated, one run per executor, '
+        'one after the other:',
         '',
-        '| quantity | value |', '|---|---|',
-        f"| real-time factor | {run['real_time_factor']:.3f} (goal ≥ 1) |",
-        f'| wall time per 1 ms tick | {tick_ms:.2f} ms |',
-        f"| command latency, state published → command received, median | {run['command_latency_median_ms']:.2f} ms |",
-        f"| command latency p99 | {run['command_latency_p99_ms']:.2f} ms |",
-        f"| deadline misses | {run['deadline_misses']} |",
+        *executor_table(runs),
         '',
         'Where a tick goes (same machine, same session):',
         '',
@@ -75,13 +73,15 @@ def main() -> int:
         *[f'| {name} | {us:.1f} µs |' for name, us in costs.items()],
         f"| one DDS round trip between two rclpy processes (2 hops + 2 callbacks) | {hop['median_us']:.0f} µs "
         f"(p99 {hop['p99_us']:.0f} µs) |",
+        f"| one subscription callback (take a JointState + dispatch), CPU: LeanExecutor | {dispatch['lean']:.0f} µs |",
+        f"| the same with rclpy's SingleThreadedExecutor | {dispatch['single']:.0f} µs "
+        f"({dispatch['single'] / dispatch['lean']:.1f} ×) |",
         '',
-        f"The cores together cost {sum(costs.values()):.0f} µs per tick; a tick crosses three hops "
+        f"The cores together cost {sum(costs.values()):.0f} µs per tick. A tick crosses three hops "
         f"(sim → oscillator → controller → sim), ≈ {1.5 * hop['median_us'] / 1000:.2f} ms at the measured "
-        f"hop cost, and the controller handles three messages per tick. The rest of the "
-        f"{tick_ms:.2f} ms is rclpy executor overhead per callback and publish (profiled with cProfile: "
-        'about 0.3–0.6 ms of Python per dispatched callback in `_wait_for_ready_callbacks`, 90–130 µs per '
-        'reliable FastDDS publish to 3–4 readers) and the recorder and diagnostics sharing the two cores. '
+        'hop cost; the controller takes four messages per tick (state, force, oscillator, /clock) and '
+        'the simulator publishes five (each reliable FastDDS publish to 3–4 readers costs ~0.1 ms of CPU). '
+        f'With the recorder and diagnostics sharing the two cores, that is the {tick_ms:.2f} ms per tick. '
         'Separate Python processes at 1 kHz therefore do not reach real time here; the control rate '
         'is not lowered to hide it.',
     ]

@@ -2,7 +2,8 @@
 
 Runs the lopes_zero_torque scenario (lopes_sim with the walking wearer, sea_torque_controller,
 joint_impedance in zero-torque mode, session_recorder; 1 kHz lockstep) for BENCH_DURATION_S
-simulated seconds (default 10) and writes the section 'lopes' of docs/benchmarks.md from the
+simulated seconds (default 10), once per executor (LeanExecutor, then rclpy's
+SingleThreadedExecutor), and writes the section 'lopes' of docs/benchmarks.md from the
 simulator's diagnostics (real_time_factor, latency_median_ms, latency_p99_ms: wall time from
 publishing a state to receiving the command that answers it) and the core step costs.
 """
@@ -14,7 +15,7 @@ from typing import Dict
 
 import numpy as np
 
-from rehab_scenarios.bench.report import machine_line, median_call_us, scenario_metrics, write_section
+from rehab_scenarios.bench.report import executor_runs, executor_table, machine_line, median_call_us, write_section
 
 SCENARIO = 'lopes_zero_torque'
 
@@ -36,30 +37,20 @@ def core_costs_us() -> Dict[str, float]:
     return median_call_us(calls, number=100, repeat=10)
 
 
-def _ms(value) -> str:
-    return f'{value:.2f} ms' if isinstance(value, (int, float)) else 'n/a'
-
-
 def main() -> int:
     """Run, write the 'lopes' section of docs/benchmarks.md, print it."""
     env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '78'))
     duration = float(os.environ.get('BENCH_DURATION_S', '10'))
-    run = scenario_metrics(SCENARIO, env, duration)
+    runs = executor_runs(SCENARIO, env, duration)
     costs = core_costs_us()
-    rtf = run['real_time_factor']
     lines = [
         machine_line(),
         '',
         f'Lockstep LOPES graph at 1 kHz, four processes (lopes_sim with the walking wearer, '
         f'sea_torque_controller, joint_impedance in zero-torque mode, session_recorder; scenario '
-        f'`{SCENARIO}`), {duration:g} s simulated, one run:',
+        f'`{SCENARIO}`), {duration:g} s simulated, one run per executor, one after the other:',
         '',
-        '| quantity | value |', '|---|---|',
-        f'| real-time factor | {rtf:.3f} (goal ≥ 1) |',
-        f'| wall time per 1 ms tick | {1.0 / rtf:.2f} ms |',
-        f"| latency, state published → command received, median | {_ms(run.get('command_latency_median_ms'))} |",
-        f"| latency p99 | {_ms(run.get('command_latency_p99_ms'))} |",
-        f"| deadline misses | {run['deadline_misses']} |",
+        *executor_table(runs),
         '',
         'Core step costs (same machine, same session):',
         '',
@@ -68,7 +59,7 @@ def main() -> int:
         '',
         'Per tick the controller handles three messages (/joint_states, /lopes/sea_state, '
         '/lopes/torque_reference) and the simulator publishes six topics, so the rclpy executor and '
-        'DDS overhead per callback and publish dominates, as in the knee_assist benchmark.',
+        'DDS cost per callback and publish dominates, as in the knee_assist benchmark.',
     ]
     write_section('lopes', '\n'.join(lines))
     print('\n'.join(lines))

@@ -56,3 +56,34 @@ def median_call_us(calls: Dict[str, Callable[[], Any]], number: int, repeat: int
     """Median wall cost of one call of each callable, µs (`repeat` batches of `number` calls)."""
     return {name: float(np.median(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6)
             for name, fn in calls.items()}
+
+
+#: executors compared by the graph benchmarks: ours (the default) and rclpy's
+EXECUTORS = ('lean', 'single')
+
+
+def executor_runs(name: str, env: Dict[str, str], duration_s: float) -> Dict[str, Dict[str, Any]]:
+    """Scenario `name` once per executor (REHAB_EXECUTOR), one after the other, same machine."""
+    return {ex: scenario_metrics(name, dict(env, REHAB_EXECUTOR=ex), duration_s) for ex in EXECUTORS}
+
+
+def executor_table(runs: Dict[str, Dict[str, Any]]) -> list:
+    """Markdown rows: real-time factor, tick time, latency and misses per executor, and the ratio."""
+    def num(run, key):
+        value = run.get(key)
+        return value if isinstance(value, (int, float)) else float('nan')
+    lean, single = runs['lean'], runs['single']
+    rows = [('real-time factor (goal ≥ 1)', 'real_time_factor', '{:.3f}'),
+            ('command latency, state published → command received, median [ms]', 'command_latency_median_ms',
+             '{:.2f}'),
+            ('command latency p99 [ms]', 'command_latency_p99_ms', '{:.2f}'),
+            ('deadline misses', 'deadline_misses', '{:.0f}')]
+    out = ['| quantity | LeanExecutor (default) | rclpy SingleThreadedExecutor | single / lean |',
+           '|---|---|---|---|']
+    tick = [1.0 / num(r, 'real_time_factor') for r in (lean, single)]
+    out.append(f'| wall time per 1 ms tick [ms] | {tick[0]:.2f} | {tick[1]:.2f} | {tick[1] / tick[0]:.2f} |')
+    for label, key, fmt in rows:
+        a, b = num(lean, key), num(single, key)
+        ratio = f'{b / a:.2f}' if a else 'n/a'
+        out.append(f'| {label} | {fmt.format(a)} | {fmt.format(b)} | {ratio} |')
+    return out

@@ -78,6 +78,27 @@ def test_tick_waits_for_the_reference_with_its_own_stamp(graph):
     assert applied.header.stamp.nanosec == 4_000_000 and applied.torque_nm[KNEE] == pytest.approx(2.5)
 
 
+def test_a_resent_state_gets_the_same_answer_and_a_pending_one_keeps_waiting(graph):
+    probe, pubs, box = graph
+    n_cmd, n_applied = len(box['cmd']), len(box['applied'])
+    pubs['ref'].publish(reference(10, torque=3.0))
+    publish_state(pubs, 10)
+    assert probe.spin_until(lambda: len(box['applied']) == n_applied + 1 and len(box['cmd']) == n_cmd + 1, 5.0)
+    publish_state(pubs, 10)   # lockstep re-send: the same two messages again, nothing recomputed
+    assert probe.spin_until(lambda: len(box['applied']) == n_applied + 2 and len(box['cmd']) == n_cmd + 2, 5.0)
+    assert box['cmd'][n_cmd + 1] == box['cmd'][n_cmd] and box['applied'][-1] == box['applied'][-2]
+    publish_state(pubs, 11)   # waits for its reference; a re-send while pending must not release it
+    publish_state(pubs, 11)
+    assert not probe.spin_until(lambda: len(box['cmd']) > n_cmd + 2, 0.3), 'a re-send released a pending tick'
+    pubs['ref'].publish(reference(11, torque=4.0))
+    assert probe.spin_until(lambda: len(box['cmd']) == n_cmd + 3, 5.0)
+    assert not probe.spin_until(lambda: len(box['cmd']) > n_cmd + 3, 0.3)
+    assert box['applied'][-1].torque_nm[KNEE] == pytest.approx(4.0)
+    assert probe.spin_until(lambda: int(probe.diagnostics.get('/sea_torque_controller', {})
+                                        .get('resent_answers', 0)) == 1, 15.0)
+    assert int(probe.diagnostics['/sea_torque_controller']['repeated_states']) >= 1
+
+
 def test_exact_reference_needs_exact_state_pairing():
     result = subprocess.run([executable('rehab_control', 'sea_torque_controller'), '--ros-args',
                              '-p', 'reference_sync:=exact', '-p', 'sync:=latest'],

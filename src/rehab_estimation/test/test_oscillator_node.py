@@ -66,3 +66,23 @@ def test_out_of_range_and_inconsistent_parameters_are_refused(graph):
     results = probe.set_parameters('adaptive_oscillator', [Parameter('frequency_max_rad_s', value=1.0)])
     assert not results[0].successful and 'frequency' in results[0].reason
     assert probe.set_parameters('adaptive_oscillator', [Parameter('epsilon', value=2.0)])[0].successful
+
+
+def test_a_resent_state_gets_the_same_answer_and_an_older_one_none(graph):
+    _, probe = graph
+    out = []
+    pub = probe.node.create_publisher(JointState, '/joint_states', STREAM_QOS)
+    probe.node.create_subscription(OscillatorState, '/oscillator/state', out.append, STREAM_QOS)
+    assert probe.spin_until(lambda: pub.get_subscription_count() > 0, 10.0)
+    for k, t in enumerate((0.0, 0.01)):
+        pub.publish(joint_state(t, 0.1 + 0.1 * k))
+        assert probe.spin_until(lambda: len(out) > k, 5.0)
+    pub.publish(joint_state(0.01, 0.3))   # lockstep re-send of the last state: same answer again
+    assert probe.spin_until(lambda: len(out) == 3, 5.0)
+    pub.publish(joint_state(0.0, 0.1))    # older: dropped, no answer
+    assert probe.spin_until(
+        lambda: int(probe.diagnostics.get('/adaptive_oscillator', {}).get('repeated_states', 0)) >= 1, 15.0)
+    diag = probe.diagnostics['/adaptive_oscillator']
+    assert len(out) == 3 and int(diag['resent_answers']) == 1
+    assert out[2] == out[1] and out[2].header.stamp == out[1].header.stamp
+    assert out[1] != out[0]

@@ -51,21 +51,27 @@ def read_knee_series(bag_dir: Path, joint: str = 'knee') -> tuple:
     e = np.zeros(0)
     t_state, angle = dedup_stamps(a.get('t_state', e), a.get('angle', e))
     t_force, force = dedup_stamps(a.get('t_force', e), a.get('force', e))
+    t_truth, human, omega_true = dedup_stamps(a.get('t_truth', e), a.get('human', e), a.get('omega_true', e))
+    t_osc, omega, theta_hat = dedup_stamps(a.get('t_osc', e), a.get('omega', e), a.get('theta_hat', e))
+    t_terms, assist, total = dedup_stamps(a.get('t_terms', e), a.get('assist', e), a.get('total', e))
     force_at_state = np.interp(t_state, t_force, force) if len(t_force) else np.zeros_like(t_state)
     series = KneeSeries(
         t_state=t_state, angle_rad=angle, force_n=force_at_state,
-        t_truth=a.get('t_truth', e), human_torque_nm=a.get('human', e),
-        true_frequency_rad_s=a.get('omega_true', e),
-        t_osc=a.get('t_osc', e), frequency_rad_s=a.get('omega', e),
-        estimated_angle_rad=a.get('theta_hat', e),
-        t_terms=a.get('t_terms', e), assist_torque_nm=a.get('assist', e),
-        total_torque_nm=a.get('total', e))
+        t_truth=t_truth, human_torque_nm=human, true_frequency_rad_s=omega_true,
+        t_osc=t_osc, frequency_rad_s=omega, estimated_angle_rad=theta_hat,
+        t_terms=t_terms, assist_torque_nm=assist, total_torque_nm=total)
     return series, diagnostics
 
 
-def dedup_stamps(t: np.ndarray, v: np.ndarray) -> tuple:
-    """Drop repeated stamps (the simulator re-sends its first state until a controller answers)."""
+def dedup_stamps(t: np.ndarray, *values: np.ndarray) -> tuple:
+    """(t, *values) in stamp order with repeated stamps dropped (first kept).
+
+    The simulator re-sends its first state until a controller answers, and the recorder may
+    receive a first sample late (logged after later ones), so bag order is not stamp order.
+    """
     if not len(t):
-        return t, v
+        return (t,) + values
+    order = np.argsort(t, kind='stable')
+    t = t[order]
     keep = np.concatenate(([True], np.diff(t) > 0))
-    return t[keep], v[keep]
+    return (t[keep],) + tuple(v[order][keep] for v in values)

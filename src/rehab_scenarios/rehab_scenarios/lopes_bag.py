@@ -67,8 +67,11 @@ def common(series: Dict[str, Tuple[np.ndarray, np.ndarray]], *names: str) -> Tup
 
 
 def read_header_stamps(bag_dir: Path, topics: Sequence[str] = ('/joint_states', COMMAND)) -> Dict[str, np.ndarray]:
-    """{topic: header stamps of every recorded message, ns, in log order (repeats kept)} for topics."""
+    """{topic: header stamps of every recorded message, ns, in log order (repeats kept)} for topics;
+    also {topic + '#cdr': [raw CDR of each message, same order]}."""
     stamps: Dict[str, List[int]] = {t: [] for t in topics}
+    payloads: Dict[str, List[bytes]] = {t + '#cdr': [] for t in topics}
     for item in BagReader(Path(bag_dir)).messages(tuple(topics)):
         stamps[item.topic].append(_stamp_ns(item.message))
-    return {t: np.array(v, dtype=np.int64) for t, v in stamps.items()}
+        payloads[item.topic + '#cdr'].append(bytes(item.data))
+    return {**{t: np.array(v, dtype=np.int64) for t, v in stamps.items()}, **payloads}

@@ -16,12 +16,12 @@
   recorded on /lopes/command against the states on /joint_states, matched by header stamp (a
   command carries the stamp of the state it answers): command_rate_hz = (n - 1) / (last - first
   answered stamp) on the simulation clock, commands_missing = states never answered,
-  commands_unmatched = command stamps no state had, commands_duplicated = repeated answers,
+  commands_unmatched = command stamps no state had, commands_duplicated = conflicting repeated answers,
   commands_per_simulated_second = answered states in each whole second from the first state.
 """
 from __future__ import annotations
 
-from typing import Dict, Sequence
+from typing import Dict, Optional, Sequence
 
 import numpy as np
 
@@ -44,15 +44,19 @@ def bandwidth_metrics(t_s: np.ndarray, torque_ref_nm: np.ndarray, spring_torque_
             'frf_phase_deg': np.degrees(np.unwrap(np.angle(frf))).tolist()}
 
 
-def command_rate_metrics(state_stamps_ns: np.ndarray, command_stamps_ns: np.ndarray) -> Dict:
+def command_rate_metrics(state_stamps_ns: np.ndarray, command_stamps_ns: np.ndarray,
+                         command_payloads: Optional[Sequence[bytes]] = None) -> Dict:
     """Controller rate on the simulation clock from recorded header stamps (ns), spec SEA-C3.
 
     Args:
         state_stamps_ns: /joint_states stamps, ns (repeats allowed: one tick counts once).
         command_stamps_ns: /lopes/command stamps, ns (= the stamp of the state each answers).
+        command_payloads: the commands' raw CDR, same order; an extra answer to a stamp that is
+            byte-identical to the first is a re-sent answer (a re-sent state answered again).
     Returns:
         command_rate_hz (Hz; None with fewer than 2 answered states), commands_missing,
-        commands_unmatched, commands_duplicated, commands_per_simulated_second (counts).
+        commands_unmatched, commands_duplicated (extra answers that differ from the first; all
+        extras without payloads), commands_resent, commands_per_simulated_second (counts).
     """
     states = np.unique(np.asarray(state_stamps_ns, dtype=np.int64))
     commands = np.asarray(command_stamps_ns, dtype=np.int64)
@@ -64,10 +68,19 @@ def command_rate_metrics(state_stamps_ns: np.ndarray, command_stamps_ns: np.ndar
         n_seconds = int((states[-1] - states[0]) // 1_000_000_000)
         edges = states[0] + np.arange(n_seconds + 1, dtype=np.int64) * 1_000_000_000
         per_second = np.diff(np.searchsorted(answered, edges)).tolist()
+    extra = int(commands.size - unique.size)
+    resent = 0
+    if command_payloads is not None:
+        first: Dict[int, bytes] = {}
+        for stamp, payload in zip(commands.tolist(), command_payloads):
+            if stamp in first:
+                resent += first[stamp] == payload
+            else:
+                first[stamp] = payload
     return {'command_rate_hz': float((answered.size - 1) / span_s) if span_s > 0 else None,
             'commands_missing': int(states.size - answered.size),
             'commands_unmatched': int(np.setdiff1d(unique, states).size),
-            'commands_duplicated': int(commands.size - unique.size),
+            'commands_duplicated': extra - resent, 'commands_resent': resent,
             'commands_per_simulated_second': [int(n) for n in per_second]}
 
 

@@ -22,7 +22,7 @@ def _run_metrics(bag: Path, diagnostics: Dict, duration_s: float, wall_s: float)
     out = {'deadline_misses': int(sim['deadline_misses']) if 'deadline_misses' in sim else None,
            'dropped_or_clamped': {k: int(v) for name, d in diagnostics.items() for k, v in d.items()
                                   if k.startswith(('dropped_', 'clamped_')) and v.isdigit()},
-           **command_rate_metrics(stamps['/joint_states'], stamps[COMMAND])}
+           **command_rate_metrics(stamps['/joint_states'], stamps[COMMAND], stamps[COMMAND + '#cdr'])}
     for key in ('latency_median_ms', 'latency_p99_ms'):     # state published -> command received
         if key in sim:
             out['command_' + key] = float(sim[key])

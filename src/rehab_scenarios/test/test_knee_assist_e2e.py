@@ -68,6 +68,27 @@ def test_a_lockstep_run_repeats_exactly(runs):
     assert first == second
 
 
+def chain_by_stamp(bag: Path) -> dict:
+    """{(topic, stamp ns): set of serialized messages} of the lockstep chain's topics."""
+    out: dict = {}
+    topics = ('/joint_states', '/knee/interaction_force', '/oscillator/state', '/knee/command',
+              '/knee_assistance/terms', '/sim/knee/ground_truth')
+    for item in BagReader(bag).messages(topics):
+        stamp = item.message.header.stamp
+        out.setdefault((item.topic, stamp.sec * 10**9 + stamp.nanosec), set()).add(bytes(item.data))
+    return out
+
+
+def test_a_lockstep_run_repeats_bit_for_bit_and_resends_are_identical(runs):
+    # metrics compare the recorded window; this compares the simulation itself: every message of
+    # a stamp recorded in both runs is the same bytes, and a re-sent one equals the first
+    first, second = (chain_by_stamp(runs['base'] / name / 'bag') for name in ('assist', 'assist_again'))
+    common = first.keys() & second.keys()
+    assert len(common) >= 6 * int(DURATION_S * 1000) - 12
+    assert all(len(v) == 1 for v in list(first.values()) + list(second.values()))
+    assert all(first[k] == second[k] for k in common)
+
+
 def test_the_bag_is_readable_by_rosbags_and_holds_every_tick(runs):
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore

@@ -39,3 +39,15 @@ def test_an_empty_session_is_an_error():
     empty = np.zeros(0)
     with pytest.raises(ValueError):
         knee_metrics(KneeSeries(*([empty] * 12)))
+
+
+def test_bag_series_are_put_in_stamp_order_and_repeats_dropped():
+    from rehab_scenarios.knee_bag import dedup_stamps
+    # the first state re-sent, and delivered to the recorder after later ones
+    t = np.array([0.001, 0.002, 0.0, 0.0, 0.003])
+    v = np.array([1.0, 2.0, 0.5, 0.5, 3.0])
+    w = -v
+    t_out, v_out, w_out = dedup_stamps(t, v, w)
+    assert t_out.tolist() == [0.0, 0.001, 0.002, 0.003] and v_out.tolist() == [0.5, 1.0, 2.0, 3.0]
+    assert w_out.tolist() == [-0.5, -1.0, -2.0, -3.0]
+    assert [x.tolist() for x in dedup_stamps(np.zeros(0), np.zeros(0))] == [[], []]

@@ -55,7 +55,7 @@ def test_command_rate_counts_one_answer_per_1_ms_state():
     states = np.arange(2501, dtype=np.int64) * 1_000_000
     m = command_rate_metrics(np.concatenate([states[:1], states]), states)   # first state re-sent: one tick
     assert m == {'command_rate_hz': 1000.0, 'commands_missing': 0, 'commands_unmatched': 0,
-                 'commands_duplicated': 0, 'commands_per_simulated_second': [1000, 1000]}
+                 'commands_duplicated': 0, 'commands_resent': 0, 'commands_per_simulated_second': [1000, 1000]}
     # one tick skipped, one answered twice, one command with a stamp no state had
     commands = np.concatenate([np.delete(states, 1700), states[5:6], [states[-1] + 500_000]])
     m = command_rate_metrics(states, commands)
@@ -63,6 +63,11 @@ def test_command_rate_counts_one_answer_per_1_ms_state():
     assert m['commands_per_simulated_second'] == [1000, 999]
     assert m['command_rate_hz'] == pytest.approx(2499 / 2.5)
     assert command_rate_metrics(states, states[:0])['command_rate_hz'] is None
+    # with payloads: a byte-identical second answer is a re-sent one, a different one a duplicate
+    commands = np.concatenate([states, states[:2]])
+    payloads = [b'cmd%d' % k for k in range(states.size)] + [b'cmd0', b'other']
+    m = command_rate_metrics(states, commands, payloads)
+    assert (m['commands_resent'], m['commands_duplicated']) == (1, 1)
 
 
 def test_headline_prints_the_scenarios_own_metrics(tmp_path, monkeypatch, capsys):

@@ -4,7 +4,8 @@ Modes: 'zero_torque' (transparent, thesis SEA-C5), 'impedance' (tau_L,ref = P (p
 + D (dphi_ref - dphi) about a 'hold' / 'sine' / 'step' trajectory, thesis Fig. 2.4) and
 'torque_multisine' (torque-mode excitation for the force-loop frequency response, thesis
 §2.4.1). Answers each /joint_states sample with a reference stamped lead_s later (so that in
-lockstep it is in before the controller needs it). In 'impedance' mode the stiffness P is
+lockstep it is in before the controller needs it); a re-sent state gets the same reference
+again (rehab_common.ros.intake). In 'impedance' mode the stiffness P is
 checked with the gains of the loop it runs in (thesis §2.3.2, (2.20)-(2.22)); a non-passive
 set is refused with the violation frequency and size unless allow_non_passive (logged).
 """
@@ -113,7 +114,7 @@ class JointImpedanceNode(Node):
             return
         if self.hold is None:
             self.hold, self.t0_ns = self.intake.position.copy(), stamp
-        self.pub.publish(self._reference(stamp + int(self.v['lead_s'] * 1e9)))
+        self.intake.answer(stamp, (self.pub, self._reference(stamp + int(self.v['lead_s'] * 1e9))))
 
     def _reference(self, stamp_ns: int) -> SeaReference:
         n, v, t = len(self.joints), self.v, (stamp_ns - self.t0_ns) * 1e-9

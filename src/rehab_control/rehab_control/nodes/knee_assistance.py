@@ -4,6 +4,8 @@ Reacts to each /joint_states sample; pairs it with /knee/interaction_force and (
 /oscillator/state of the same stamp (rehab_common.core.tick_sync), calls the pure core
 rehab_control.core.knee_assistance and publishes /knee/command and /knee_assistance/terms.
 A stale force stream gives MODE_OFF (zero torque); a stale oscillator drops the assist term.
+A re-sent state (lockstep start-up) is answered again with the same two messages; a re-sent
+force or oscillator sample of a stamp already held changes nothing.
 """
 from __future__ import annotations
 
@@ -141,8 +143,7 @@ class KneeAssistanceNode(Node):
         stamp = self.get_clock().now().to_msg()
         stamp.sec, stamp.nanosec = divmod(tick.stamp_ns, 1_000_000_000)
         cmd.header.stamp = terms.header.stamp = stamp
-        self.pub_terms.publish(terms)
-        self.pub_cmd.publish(cmd)
+        self.intake.answer(tick.stamp_ns, (self.pub_terms, terms), (self.pub_cmd, cmd))
 
 
 def main(args=None) -> int:

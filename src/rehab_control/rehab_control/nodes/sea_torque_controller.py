@@ -7,8 +7,10 @@ Reacts to each /joint_states sample, pairs it with /lopes/sea_state of the same 
 reference_sync:=exact, waits for the one with the same stamp: lockstep with a reference node
 that answers each state, so a session repeats exactly), publishes
 /lopes/command (MODE_MOTOR_VELOCITY) stamped with the state stamp and echoes the applied
-reference on ~/applied_reference. Stale reference -> zero torque; stale SEA state -> MODE_OFF;
-a joint outside its range of motion latches the zero-torque safe state (~/clear_faults).
+reference on ~/applied_reference. A re-sent state (lockstep start-up) is answered again with the
+same messages (rehab_common.ros.intake); a re-sent SEA state or reference changes nothing.
+Stale reference -> zero torque; stale SEA state -> MODE_OFF; a joint outside its range of
+motion latches the zero-torque safe state (~/clear_faults).
 Gain sets are refused on set unless passive (thesis §2.2.2), see core.sea_gain_check.
 """
 from __future__ import annotations
@@ -20,9 +22,10 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from rehab_common.core.boundary import JointSampleMapper, stamp_to_ns
+from rehab_common.core.boundary import stamp_to_ns
 from rehab_common.core.tick_sync import TickSync
 from rehab_common.ros.diagnostics import DiagnosticsReporter
+from rehab_common.ros.intake import JointStateIntake
 from rehab_common.ros.main import spin
 from rehab_common.ros.params import ParameterTable, ParamSpec
 from rehab_common.ros.qos import STREAM_QOS
@@ -119,7 +122,7 @@ class SeaTorqueControllerNode(Node):
         p = self.params
         self.joints = list(p['joint_names'])
         self.core = SeaTorqueController(controller_config(p.values), len(self.joints))
-        self.state_map, self.sea_map = JointSampleMapper(self.joints), SeaStateMapper(self.joints)
+        self.intake, self.sea_map = JointStateIntake(self.joints, self.diag), SeaStateMapper(self.joints)
         timeouts = _timeouts_ns(p.values)
         if p['reference_sync'] == 'exact':  # one exact tick of state, SEA state and reference
             self.sync, self.ref_sync = TickSync(('sea', 'reference'), exact=True, timeout_ns=timeouts), None
@@ -158,15 +161,10 @@ class SeaTorqueControllerNode(Node):
         return response
 
     def _on_joint_state(self, msg: JointState) -> None:
-        reason = self.state_map.map(msg.name, msg.position, msg.velocity)
-        if reason:
-            self.diag.drop('joint_state', reason)
+        stamp = self.intake.accept(msg)
+        if stamp is None:
             return
-        stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
-        if stamp <= self.last_ns:
-            self.diag.count('repeated_states')
-            return
-        state = (self.state_map.position.copy(), self.state_map.velocity.copy())
+        state = (self.intake.position.copy(), self.intake.velocity.copy())
         self._run(self.sync.push_state(stamp, state))
 
     def _on_sea_state(self, msg: SeaState) -> None:
@@ -204,15 +202,15 @@ class SeaTorqueControllerNode(Node):
         if spring_torque is None:
             self.diag.set_safe_state('SEA state stale: MODE_OFF')
             self.core.reset()
-            self.pub_cmd.publish(cmd)
+            self.intake.answer(stamp_ns, (self.pub_cmd, cmd))
             return
         self._note_reference(ref is not None)
         out = self.core.step(dt, spring_torque, state[0], state[1], *(ref or (np.zeros(len(self.joints), int),)))
         self._report(out)
         cmd.mode = [ActuatorCommand.MODE_MOTOR_VELOCITY] * len(self.joints)
         cmd.value = out.motor_velocity_ref_rad_s.tolist()
-        self.pub_cmd.publish(cmd)
-        self.pub_applied.publish(reference_msg(cmd.header.stamp, self.joints, out, ref))
+        self.intake.answer(stamp_ns, (self.pub_cmd, cmd),
+                           (self.pub_applied, reference_msg(cmd.header.stamp, self.joints, out, ref)))
 
     def _note_reference(self, fresh: bool) -> None:
         self.had_reference |= fresh

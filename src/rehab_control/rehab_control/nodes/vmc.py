@@ -5,7 +5,8 @@ ankle towards a reference point relative to the hip: F = K (x_ref - x) + D (v_re
 tau = J^T F on hip and knee flexion (rehab_control.core.vmc with rehab_description's LopesModel,
 thesis eq. (B.1)). Each /joint_states sample is answered with a SeaReference in MODE_TORQUE for
 <leg>_hip_flexion and <leg>_knee_flexion, stamped lead_s later (as joint_impedance); the other
-joints get zero torque from sea_torque_controller.
+joints get zero torque from sea_torque_controller. A re-sent state (lockstep start-up) gets the
+same SeaReference again (rehab_common.ros.intake).
 The App. B bounds at the current posture (step length / height stiffness bounds, N/m, and the
 utilisation rho = lambda_max(K_v C_x), <= 1 when J^T K_v J <= K_phi) are reported on /diagnostics.
 A parameter set whose springs exceed the bound at the current posture is refused unless
@@ -125,7 +126,8 @@ class VmcNode(Node):
         self.samples += 1
         self.q[:], self.v[:] = self.intake.position, self.intake.velocity
         outputs = {leg: c.step(self.q, self.v, self.reference) for leg, c in self.controllers.items()}
-        self.pub.publish(self._reference(outputs, stamp + int(self.v_params['lead_s'] * 1e9)))
+        reference = self._reference(outputs, stamp + int(self.v_params['lead_s'] * 1e9))
+        self.intake.answer(stamp, (self.pub, reference))
         self._report(outputs)
 
     def _reference(self, outputs, stamp_ns: int) -> SeaReference:

@@ -2,7 +2,8 @@
 
 Report eqs. (2.1)-(2.3) and (3.2)-(3.6), in rehab_estimation.core.movement_estimator. Reacts to
 each sensor_msgs/JointState on /joint_states and publishes one rehab_msgs/OscillatorState on
-/oscillator/state with the same stamp. Changing an estimator parameter at run time restarts
+/oscillator/state with the same stamp; a re-sent state (lockstep start-up) gets the same message
+again (rehab_common.ros.intake). Changing an estimator parameter at run time restarts
 learning, as ~/reset does.
 """
 from __future__ import annotations
@@ -13,8 +14,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from rehab_common.core.boundary import JointSampleMapper, stamp_to_ns
 from rehab_common.ros.diagnostics import DiagnosticsReporter
+from rehab_common.ros.intake import JointStateIntake
 from rehab_common.ros.main import spin
 from rehab_common.ros.params import ParameterTable, ParamSpec, refused_by
 from rehab_common.ros.qos import STREAM_QOS
@@ -53,9 +54,9 @@ class AdaptiveOscillatorNode(Node):
         super().__init__('adaptive_oscillator')
         self.params = ParameterTable(self, PARAMETERS, validate=refused_by(estimator_config), apply=self._apply)
         self.estimator = MovementEstimator(estimator_config(self.params.values))
-        self.mapper = JointSampleMapper([self.params['joint_name']], need_velocity=False)
-        self.last_ns: Optional[int] = None
         self.diag = DiagnosticsReporter(self)
+        self.intake = JointStateIntake([self.params['joint_name']], self.diag, need_velocity=False)
+        self.last_ns: Optional[int] = None   # stamp of the previous estimator step (None: restart)
         self.pub = self.create_publisher(OscillatorState, '/oscillator/state', STREAM_QOS)
         self.create_subscription(JointState, '/joint_states', self._on_joint_state, STREAM_QOS)
         self.create_service(Trigger, '~/reset', self._on_reset)
@@ -73,24 +74,19 @@ class AdaptiveOscillatorNode(Node):
         return response
 
     def _on_joint_state(self, msg: JointState) -> None:
-        reason = self.mapper.map(msg.name, msg.position, msg.velocity)
-        if reason:
-            self.diag.drop('joint_state', reason)
-            return
-        stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
-        if self.last_ns is not None and stamp < self.last_ns:
-            self.diag.drop('joint_state', 'stamp went backwards')
+        stamp = self.intake.accept(msg)
+        if stamp is None:
             return
         dt = 0.0 if self.last_ns is None else (stamp - self.last_ns) * 1e-9
         self.last_ns = stamp
-        e = self.estimator.step(float(self.mapper.position[0]), dt)
+        e = self.estimator.step(float(self.intake.position[0]), dt)
         out = OscillatorState(
             joint_name=self.params['joint_name'], frequency_rad_s=list(e.frequencies_rad_s),
             amplitude_rad=list(e.amplitudes_rad), offset_rad=e.offset_rad, phase_rad=e.phase_rad,
             estimated_angle_rad=e.angle_rad, estimated_velocity_rad_s=e.velocity_rad_s,
             estimated_acceleration_rad_s2=e.acceleration_rad_s2)
         out.header = msg.header
-        self.pub.publish(out)
+        self.intake.answer(stamp, (self.pub, out))
 
 
 def main(args=None) -> int:

@@ -1,12 +1,19 @@
-"""Small rclpy-side helpers for the recorder: message classes, QoS ↔ rosbag2 dicts, taking raw messages."""
+"""Small rclpy-side helpers for the recorder: message classes, QoS ↔ rosbag2 dicts, taking raw messages,
+the sim-time clock without rclpy's TimeSource subscription, Trigger services."""
 
 from __future__ import annotations
 
 import importlib
-from typing import Any, Dict, List, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+import rclpy
+from rclpy.clock_type import ClockType
+from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_srvs.srv import Trigger
 
 
 def get_message_class(type_name: str) -> Any:
@@ -72,3 +79,48 @@ def diagnostic_array(error: bool, message: str, values: Sequence[Tuple[str, str]
     msg = DiagnosticArray(status=[status])
     msg.header.stamp = stamp
     return msg
+
+
+def clock_subscription(node: Any) -> Any:
+    """A raw best-effort ``/clock`` subscription (keep-last 1000) on ``node``, for the receive-time map only."""
+    return node.create_subscription(ClockMsg, '/clock', lambda m: None,
+                                    QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT), raw=True)
+
+
+def set_ros_time(clock: Any, t_ns: int) -> None:
+    """Set the ROS (sim) time reported by ``clock`` (an ROSClock in sim-time mode), ns.
+
+    For a node without rclpy's /clock subscription (TimeSource): that one costs one executor callback per
+    /clock message (~0.13 ms here: 13 % of a core at 1 kHz).
+    """
+    clock.set_ros_time_override(Time(nanoseconds=t_ns, clock_type=ClockType.ROS_TIME))
+
+
+def trigger_services(node: Any, handlers: Mapping[str, Callable[[], Tuple[bool, str]]]) -> None:
+    """One ``std_srvs/Trigger`` service per name; each handler returns ``(success, message)``."""
+    def serve(fn: Callable[[], Tuple[bool, str]]) -> Callable[[Any, Any], Any]:
+        def cb(req: Any, res: Any) -> Any:
+            res.success, res.message = fn()
+            return res
+        return cb
+    for name, fn in handlers.items():
+        node.create_service(Trigger, name, serve(fn))
+
+
+def spin_then_close(factory: Callable[[], Any], close: Callable[[Any], Tuple[bool, str]], name: str,
+                    args: Optional[List[str]] = None) -> None:
+    """rclpy.init, build the node, spin it until Ctrl-C/SIGTERM, then ``close(node)`` (printed when it succeeds)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = factory()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            ok, msg = close(node)
+            if ok:
+                print(f'{name}: {msg}', flush=True)
+            node.destroy_node()
+        rclpy.try_shutdown()

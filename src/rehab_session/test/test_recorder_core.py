@@ -75,6 +75,38 @@ def test_ingest_stamps_counts_gaps_and_buffer(tmp_path):
     assert w.message_count == 3
 
 
+def clock_cdr(sec):
+    return b'\x00\x01\x00\x00' + sec.to_bytes(4, 'little') + (0).to_bytes(4, 'little')
+
+
+def test_recorded_clock_feeds_the_clock_map(tmp_path):
+    core = RecorderCore(sim_time=True)
+    spec = make_topic_spec('/a', 'std_msgs/msg/String', [], print, lambda t: 'string data\n')[0]
+    aid = core.add_topic(spec)
+    cid = core.add_topic(make_topic_spec('/clock', 'rosgraph_msgs/msg/Clock', [], print, lambda t: 'x\n')[0])
+    assert core.clock_tid == cid
+    core.start(tmp_path / 'b', writer_config(VALUES), {}, {})
+    core.ingest_poll([(cid, [(clock_cdr(5), info(100, 1)), (clock_cdr(6), info(200, 2))]),
+                      (aid, [(b'\x00\x01\x00\x00', info(k, k)) for k in (50, 150, 250)])], 0)
+    assert core.clock_map.latest == 6 * 10**9
+    # each /clock sample at its own value; /a at the last /clock received at or before it (before the first: it)
+    assert [(b[0], b[1] // 10**9) for b in core._buf] == [(cid, 5), (cid, 6), (aid, 5), (aid, 5), (aid, 6)]
+    wall = RecorderCore(sim_time=False)
+    wall.add_topic(spec)
+    assert wall.add_topic(core.specs[cid]) == wall.clock_tid
+    wall.start(tmp_path / 'w', writer_config(VALUES), {}, {})
+    wall.ingest(wall.clock_tid, [(clock_cdr(5), info(100, 1))], 0)
+    assert wall.clock_map.latest is None and wall._buf[0][1] == 100  # wall time: receive timestamp, no map
+    dedicated = RecorderCore(sim_time=True)  # /clock not recorded: its own reader, topic id None
+    dedicated.add_topic(spec)
+    dedicated.start(tmp_path / 'd', writer_config(VALUES), {}, {})
+    dedicated.ingest_poll([(None, [(clock_cdr(5), info(100, 1))]), (0, [(b'\x00\x01\x00\x00', info(120, 1))])], 0)
+    assert [b[:2] for b in dedicated._buf] == [(0, 5 * 10**9)] and dedicated.clock_tid is None
+    dedicated.stop()
+    core.stop()
+    wall.stop()
+
+
 def test_chunked_writer_is_valid_mcap_with_crcs():
     buf = io.BytesIO()
     w = ChunkedMcapWriter(buf, chunk_size=200, compression='zstd')

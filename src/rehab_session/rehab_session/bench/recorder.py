@@ -3,12 +3,14 @@
 ``python -m rehab_session.bench.recorder [--seconds S] [--no-docs]`` prints a markdown section and
 writes it into docs/benchmarks.md (section 'recorder', rehab_scenarios.bench.report). Load: the five
 1 kHz knee topics + 1 Hz diagnostics (synthetic bag, bench.analysis.synthesise) played at rate 1
-by bag_replay, i.e. the traffic of the full knee graph at real time (5 kHz). CPU share = recorder
+by bag_replay, i.e. the traffic of the full knee graph at real time (5 kHz); run once in wall time and
+once in sim time (bag_replay publishes /clock too, recorder use_sim_time). CPU share = recorder
 utime+stime (/proc/<pid>/stat) over the playback wall time, in % of one core.
 """
 from __future__ import annotations
 
 import argparse
+from collections import Counter
 import os
 from pathlib import Path
 import random
@@ -18,7 +20,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from typing import List, Optional
+from typing import Any, Callable, Dict, List, Optional
 
 
 def _cpu_s(pid: int) -> float:
@@ -62,28 +64,25 @@ def _resume(env: dict) -> None:
         rclpy.try_shutdown()
 
 
-def main(argv: Optional[List[str]] = None) -> int:
-    """Run the benchmark and print the markdown section."""
-    ap = argparse.ArgumentParser(prog='python -m rehab_session.bench.recorder')
-    ap.add_argument('--seconds', type=float, default=10.0, help='played session length [s]')
-    ap.add_argument('--no-docs', action='store_true', help='do not write docs/benchmarks.md')
-    args = ap.parse_args(argv)
-    from rehab_scenarios.bench.report import machine_line, write_section
+def _run(seconds: float, sim_time: bool) -> Dict[str, Any]:
+    """One recording of the played knee topic set; returns counts, wall time and CPU seconds."""
     from rehab_session.bench.analysis import synthesise
     from rehab_session.core.bag_reader import BagReader
     tmp = Path(tempfile.mkdtemp(prefix='rehab_recbench_'))
     env = dict(os.environ, ROS_DOMAIN_ID=str(random.randint(100, 230)), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     procs: List[subprocess.Popen] = []
+    flag = str(sim_time).lower()
     try:
-        n_src = synthesise(tmp / 'src', args.seconds)
+        n_src = synthesise(tmp / 'src', seconds)
         rec = subprocess.Popen([_exe('session_recorder'), '--ros-args', '-p', f'output_dir:={tmp / "rec"}',
-                                '-p', 'use_sim_time:=false',
+                                '-p', f'use_sim_time:={flag}',
                                 '-p', 'exclude_regex:=^/(rosout|parameter_events|diagnostics)$'],
                                env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         procs.append(rec)
         time.sleep(2.0)
         play = subprocess.Popen([_exe('bag_replay'), '--ros-args', '-p', f'bag:={tmp / "src"}',
-                                 '-p', 'exclude_regex:=^/diagnostics$', '-p', 'start_paused:=true'],
+                                 '-p', 'exclude_regex:=^/diagnostics$', '-p', 'start_paused:=true',
+                                 '-p', f'publish_clock:={flag}'],
                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         procs.append(play)
         time.sleep(3.0)   # discovery and matching before anything is sent
@@ -97,36 +96,65 @@ def main(argv: Optional[List[str]] = None) -> int:
         time.sleep(2.0)  # retransmissions after a starved moment; stop() then takes what is queued
         rec.send_signal(signal.SIGINT)
         rec.wait(timeout=30)
-        n_rec = sum(1 for _ in BagReader(tmp / 'rec').messages(decode=False))
-        size = sum(f.stat().st_size for f in (tmp / 'rec').glob('*.mcap'))
-        n_pub = n_src - int(args.seconds)  # diagnostics were not played
-        wall = w1 - w0
-        body = '\n'.join([
-            machine_line(), '',
-            f'Load: bag_replay plays {args.seconds:g} s of the knee topic set (5 topics at 1 kHz, reliable) at '
-            'rate 1 into `session_recorder` (queue_depth 5000).', '',
-            '| quantity | value | goal |', '|---|---|---|',
-            f'| messages published / recorded | {n_pub} / {n_rec} | no loss |',
-            f'| sustained rate | {n_rec / wall:.0f} msg/s, {size / wall / 1e6:.2f} MB/s on disk (zstd) | |',
-            f'| recorder CPU | {100 * (c1 - c0) / wall:.1f} % of one core | < 10 % |',
-            f'| of which Fast DDS receive threads (`dds.*`) | {100 * (th1["dds"] - th0["dds"]) / wall:.1f} % | |',
-            f'| of which the Python thread (take_message, stamping, MCAP, executor) | '
-            f'{100 * (th1["python"] - th0["python"]) / wall:.1f} % | |',
-            '', 'Floor not set by this code: the middleware receive thread (~10-12 us per message) and '
-            '`take_message` itself (~5 us per message measured in isolation, message info dict included) '
-            'are ~8 % of a core at 5 kHz; an idle rclpy executor wake-up costs ~0.75 ms (1.5 % at 20 Hz), '
-            'hence one 10 Hz timer (poll_period_s 0.1).',
-            '', f'`python -m rehab_session.bench.recorder --seconds {args.seconds:g}`'])
-        print(body)
-        if not args.no_docs:
-            write_section('recorder', body)
-        return 0
+        n_pub = n_src - int(seconds)  # diagnostics were not played
+        n_pub += int(seconds * 1000) if sim_time else 0  # bag_replay: one /clock per 1 ms step
+        per_topic = Counter(m.topic for m in BagReader(tmp / 'rec').messages(decode=False))
+        short = {t: int(seconds * 1000) - n for t, n in per_topic.items() if n < int(seconds * 1000)}
+        return {'n_pub': n_pub, 'n_rec': sum(per_topic.values()), 'short': short,
+                'size': sum(f.stat().st_size for f in (tmp / 'rec').glob('*.mcap')), 'wall': w1 - w0,
+                'cpu': c1 - c0, 'dds': th1['dds'] - th0['dds'], 'python': th1['python'] - th0['python']}
     finally:
         for p in procs:
             if p.poll() is None:
                 p.kill()
                 p.wait()
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Run the benchmark (wall time, then sim time) and print the markdown section."""
+    ap = argparse.ArgumentParser(prog='python -m rehab_session.bench.recorder')
+    ap.add_argument('--seconds', type=float, default=10.0, help='played session length [s]')
+    ap.add_argument('--no-docs', action='store_true', help='do not write docs/benchmarks.md')
+    args = ap.parse_args(argv)
+    from rehab_scenarios.bench.report import machine_line, write_section
+    head = machine_line()
+    r = [_run(args.seconds, False), _run(args.seconds, True)]
+
+    def row(name: str, fmt: Callable[[Dict[str, Any]], str], goal: str = '') -> str:
+        return f'| {name} | {fmt(r[0])} | {fmt(r[1])} | {goal} |'
+
+    def pct(key: str) -> Callable[[Dict[str, Any]], str]:
+        return lambda x: f'{100 * x[key] / x["wall"]:.1f} %'
+    body = '\n'.join([
+        head, '',
+        f'Load: bag_replay plays {args.seconds:g} s of the knee topic set (5 topics at 1 kHz, reliable) at '
+        'rate 1 into `session_recorder` (queue_depth 5000, record all). Wall time: `use_sim_time` false, '
+        'no /clock. Sim time (as in the scenarios): bag_replay also publishes /clock at 1 kHz '
+        '(`publish_clock`), the recorder runs with `use_sim_time` true, records /clock and stamps from it.', '',
+        '| quantity | wall time | sim time | goal |', '|---|---|---|---|',
+        row('messages published / recorded', lambda x: f'{x["n_pub"]:.0f} / {x["n_rec"]:.0f}' + ''.join(
+            f', {t} short by {n}' for t, n in x['short'].items()), 'no loss'),
+        row('sustained rate', lambda x: f'{x["n_rec"] / x["wall"]:.0f} msg/s, '
+            f'{x["size"] / x["wall"] / 1e6:.2f} MB/s (zstd)'),
+        row('recorder CPU, % of one core', pct('cpu'), '< 10 %'),
+        row('of which Fast DDS receive threads (`dds.*`)', pct('dds')),
+        row('of which the Python thread (take_message, stamping, MCAP, executor)', pct('python')),
+        '', 'Floor not set by this code: the middleware receive thread (~10-12 us per message) and '
+        '`take_message` itself (~5 us per message measured in isolation, message info dict included) '
+        'are ~8 % of a core at 5 kHz; an idle rclpy executor wake-up costs ~0.75 ms (1.5 % at 20 Hz), '
+        'hence one 10 Hz timer (poll_period_s 0.1). In sim time the recorder reads /clock once: the '
+        'recorded samples feed its receive-time map, and rclpy\'s own /clock subscription (one executor '
+        'callback per message; with it the sim-time run measured 23.9 % of a core on 2026-12-14) is replaced '
+        'by setting the ROS clock from that map after each poll. /clock samples missing under load are lost '
+        'before the recorder takes them: the /clock publisher keeps the last 10 (CLOCK_QOS), so a sample '
+        'the receiving side missed during a >10 ms starvation cannot be resent; the other topics are '
+        'published with a deeper history.',
+        '', f'`python -m rehab_session.bench.recorder --seconds {args.seconds:g}`'])
+    print(body)
+    if not args.no_docs:
+        write_section('recorder', body)
+    return 0
 
 
 if __name__ == '__main__':

@@ -6,6 +6,8 @@ clock, ns) rather than from the time it was taken:
 - ``use_sim_time`` false: log time = receive timestamp.
 - ``use_sim_time`` true: log time = value of the last ``/clock`` message received before
   the message (:class:`ClockMap`), i.e. the ROS clock at receive time, as rosbag2 means it.
+  The map is fed from the recorded /clock samples themselves when /clock is recorded (their own
+  receive timestamps), else from a separate /clock subscription.
 Loss (our choice, documented): a gap in ``publication_sequence_number`` of one publisher
 (keyed by topic and publisher gid) counts the missing numbers as lost.
 """
@@ -49,6 +51,11 @@ class ClockMap:
         if i == 0:
             return self._sim[0] if self._sim else None
         return self._sim[i - 1]
+
+    @property
+    def latest(self) -> Optional[int]:
+        """The /clock value received last (ns), None before the first one."""
+        return self._sim[-1] if self._sim else None
 
     def trim(self) -> None:
         """Forget all but the last point (call once per poll, after stamping)."""

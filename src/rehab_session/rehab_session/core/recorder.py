@@ -24,6 +24,7 @@ from .bag_writer import BagWriter, BagWriterConfig, TopicSpec
 from .msgdefs import MsgDefError, build_definition
 from .receive_time import ClockMap, SeqTracker, parse_clock_cdr
 
+CLOCK_TOPIC = '/clock'
 Taken = Sequence[Tuple[bytes, Mapping[str, Any]]]  # (CDR bytes, rmw message info) as take_message returns
 
 
@@ -151,6 +152,14 @@ def make_topic_spec(topic: str, type_name: str, publishers: Sequence[Tuple[bool,
                      type_hash), reliable
 
 
+def closed_message(writer: Optional[BagWriter]) -> Tuple[bool, str]:
+    """``(success, message)`` of ~/stop for the writer :meth:`RecorderCore.stop` returned (None: was not recording)."""
+    if writer is None:
+        return False, 'not recording'
+    return True, f'{writer.message_count} messages in {len(writer.files)} file(s) at {writer.bag_dir}' + \
+        (f'; error: {writer.error}' if writer.error else '')
+
+
 class RecorderCore:
     """Topic registry, receive buffer and the current :class:`BagWriter` session."""
 
@@ -161,6 +170,7 @@ class RecorderCore:
         self.max_buffered = max_buffered
         self.sim_time = sim_time
         self.clock_map = ClockMap()
+        self.clock_tid: Optional[int] = None  # topic id of a recorded /clock (feeds clock_map in ingest)
         self.seq = SeqTracker()
         self.specs: List[TopicSpec] = []
         self.received: List[int] = []
@@ -174,7 +184,9 @@ class RecorderCore:
         return self.writer is not None
 
     def add_topic(self, spec: TopicSpec) -> int:
-        """Register a topic (kept across sessions); returns its id."""
+        """Register a topic (kept across sessions); returns its id. A recorded /clock feeds :attr:`clock_map`."""
+        if spec.name == CLOCK_TOPIC:
+            self.clock_tid = len(self.specs)
         self.specs.append(spec)
         self.received.append(0)
         if self.writer is not None:
@@ -206,8 +218,13 @@ class RecorderCore:
         """Stamp, gap-count and buffer the messages taken from one subscription (in arrival order).
 
         Log time = receive timestamp (wall), or with ``sim_time`` the /clock value last received
-        before it; ``now_ns`` (ROS clock) if neither is known. Publish time = source timestamp.
+        at or before it; ``now_ns`` (ROS clock) if neither is known. Publish time = source timestamp.
+        Samples of a recorded /clock (:attr:`clock_tid`) enter :attr:`clock_map` first (so a /clock
+        sample is stamped with its own value): ingest /clock before the other topics of a poll
+        (:meth:`ingest_poll`).
         """
+        if tid == self.clock_tid and self.sim_time:
+            self.add_clock(taken)
         lookup = self.clock_map.lookup if self.sim_time else None
         last, lost, buf = self.seq.last, 0, self._buf
         room = self.max_buffered - len(buf) if self.writer is not None else -1
@@ -230,6 +247,18 @@ class RecorderCore:
         self.seq.lost += lost
         if kept:
             self.received[tid] += kept
+
+    def ingest_poll(self, taken: Sequence[Tuple[Optional[int], Taken]], now_ns: int) -> None:
+        """One poll: :meth:`ingest` each ``(topic id, messages)`` in order (topic id None: /clock for the
+        receive-time map only, :meth:`add_clock`), then :meth:`end_poll`. With ``sim_time`` put /clock first,
+        taken after the others: every /clock received before a taken message is then known when it is stamped.
+        """
+        for tid, msgs in taken:
+            if tid is None:
+                self.add_clock(msgs)
+            else:
+                self.ingest(tid, msgs, now_ns)
+        self.end_poll()
 
     def end_poll(self) -> None:
         """Forget /clock points no later message needs (call after each poll's ingests)."""

@@ -5,6 +5,10 @@ queued message with ``take_message`` (no executor round trip per message) and ha
 stamping/loss/buffering core/recorder.py + receive_time.py, files core/bag_writer.py + mcap_chunks.py,
 empty-schema recording of types without a ``.msg`` core.recorder.make_topic_spec (a type without a
 Python module has no type support and is skipped with a warning), node parameters param_snapshot.py.
+Sim time: one /clock reader feeds the receive-time map, the recording one (or, when /clock is not
+recorded, its own); each poll takes it last and ingests it first, so every /clock received before a
+taken sample stamps it. rclpy's TimeSource gets no /clock subscription (create_subscription below):
+the ROS clock is set from the map after each poll. ``use_sim_time`` is read once, at construction.
 Deviation from the brief: ``output_dir`` is not read-only; it may change only while stopped, so one
 recorder can record several named sessions via ~/start.
 """
@@ -16,20 +20,15 @@ from pathlib import Path
 from typing import Any, Dict, List, Optional, Set, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rosgraph_msgs.msg import Clock as ClockMsg
-from std_srvs.srv import Trigger
 
 from rehab_common.ros.params import ParameterTable, ParamSpec
+from rehab_session import ros_util as ru
 from rehab_session.core import recorder as rc
 from rehab_session.core.msgdefs import MsgDefError
 from rehab_session.core.provenance import git_info
 from rehab_session.param_snapshot import ParamSnapshot
-from rehab_session.ros_util import diagnostic_array, get_message_class, publisher_flags, recording_qos, take_all
 
 PARAMETERS = [
     ParamSpec('output_dir', '', 'bag folder of the next session (must not exist or be empty); '
@@ -67,13 +66,13 @@ class SessionRecorder(Node):
         p = self.params
         self.filter = rc.topic_filter(p.values)
         self._subs: Dict[str, Tuple[int, Any]] = {}  # topic -> (topic id, raw subscription)
+        self._polled: List[Tuple[int, Any]] = []  # self._subs but the sim-time /clock reader
         self._skipped: Set[str] = set()
         self._snapshot: Optional[ParamSnapshot] = None
         self.io = Node(self.get_name() + '_io', namespace=self.get_namespace(), context=self.context,
                        start_parameter_services=False, enable_rosout=False, use_global_arguments=False)
-        self._clock_sub = self.io.create_subscription(
-            ClockMsg, '/clock', lambda m: None, QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT),
-            raw=True) if self.core.sim_time else None
+        self._clock_reader: Optional[Tuple[Optional[int], Any]] = (None, ru.clock_subscription(self.io)) if (
+            self.core.sim_time and not self.filter.accepts(rc.CLOCK_TOPIC)) else None  # else: the recorded one
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         # one wall-clock timer (an rclpy executor wake-up costs ~0.75 ms here): poll every beat, discovery and
         # the 1 s checkpoint/diagnostics every n-th beat (periods rounded to multiples of poll_period_s)
@@ -82,19 +81,18 @@ class SessionRecorder(Node):
         self._beats = 0
         self.create_timer(p['poll_period_s'], self._beat, clock=self._wall)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        for srv, fn in (('~/start', self.start), ('~/stop', self.stop), ('~/split', self.split)):
-            self.create_service(Trigger, srv, lambda req, res, fn=fn: self._answer(fn, res))
+        ru.trigger_services(self, {'~/start': self.start, '~/stop': self.stop, '~/split': self.split})
         if p['autostart']:
             ok, msg = self.start()
             (self.get_logger().info if ok else self.get_logger().error)(msg)
 
+    def create_subscription(self, *args: Any, **kwargs: Any) -> Any:
+        """None for /clock (only rclpy's TimeSource asks, in sim time; all recorded topics live on ``self.io``)."""
+        topic = args[1] if len(args) > 1 else kwargs.get('topic')
+        return None if topic == rc.CLOCK_TOPIC else super().create_subscription(*args, **kwargs)
+
     def _check(self, values: Dict[str, Any]) -> Optional[str]:
         return rc.check_parameters(values, self._recording_dir if self.core.recording else None)
-
-    @staticmethod
-    def _answer(fn: Any, res: Trigger.Response) -> Trigger.Response:
-        res.success, res.message = fn()
-        return res
 
     def start(self) -> Tuple[bool, str]:
         """Open a bag in ``output_dir``; returns (success, message)."""
@@ -125,11 +123,7 @@ class SessionRecorder(Node):
         if self._snapshot is not None:
             self._snapshot.cancel()
             self._snapshot = None
-        w = self.core.stop()
-        if w is None:
-            return False, 'not recording'
-        return True, f'{w.message_count} messages in {len(w.files)} file(s) at {w.bag_dir}' + \
-            (f'; error: {w.error}' if w.error else '')
+        return rc.closed_message(self.core.stop())
 
     def split(self) -> Tuple[bool, str]:
         """Close the current file and continue in the next one; returns (success, message)."""
@@ -150,15 +144,19 @@ class SessionRecorder(Node):
 
     def _subscribe(self, topic: str, type_name: str, pubs: List[Any]) -> None:
         try:
-            spec, reliable = rc.make_topic_spec(topic, type_name, publisher_flags(pubs), self.get_logger().warning)
-            msg_cls = get_message_class(type_name)
+            spec, reliable = rc.make_topic_spec(topic, type_name, ru.publisher_flags(pubs), self.get_logger().warning)
+            msg_cls = ru.get_message_class(type_name)
         except (MsgDefError, ValueError, ImportError) as exc:
             self._skipped.add(topic)
             self.get_logger().warning(f'not recording {topic}: {exc}')
             return
-        qos = recording_qos(reliable, spec.transient_local, self.params['queue_depth'])
+        qos = ru.recording_qos(reliable, spec.transient_local, self.params['queue_depth'])
         self._subs[topic] = (self.core.add_topic(spec),
                              self.io.create_subscription(msg_cls, topic, lambda m: None, qos, raw=True))
+        if topic == rc.CLOCK_TOPIC and self.core.sim_time:
+            self._clock_reader = self._subs[topic]
+        else:
+            self._polled.append(self._subs[topic])
 
     def _beat(self) -> None:
         self._beats += 1
@@ -168,20 +166,21 @@ class SessionRecorder(Node):
                 fn()
 
     def _poll(self) -> None:
-        """Take every queued message (raw), stamp and buffer it (core.ingest); then write the batch."""
-        if self._clock_sub is not None:
-            self.core.add_clock(take_all(self._clock_sub))
+        """Take every queued message (raw), stamp and buffer it (core.ingest_poll); then write the batch."""
         now = self.get_clock().now().nanoseconds
-        for tid, sub in self._subs.values():
-            self.core.ingest(tid, take_all(sub), now)
-        self.core.end_poll()
+        taken = [(tid, ru.take_all(sub)) for tid, sub in self._polled]
+        if self._clock_reader is not None:  # sim time: /clock taken last, ingested first
+            taken.insert(0, (self._clock_reader[0], ru.take_all(self._clock_reader[1])))
+        self.core.ingest_poll(taken, now)
+        if self.core.sim_time and self.core.clock_map.latest is not None:
+            ru.set_ros_time(self.get_clock(), self.core.clock_map.latest)
         self.core.drain()
 
     def _tick(self) -> None:
         self.core.drain()
         if self.core.writer is not None:
             self.core.writer.checkpoint()
-        self.diag_pub.publish(diagnostic_array(*self.core.status(), self.get_clock().now().to_msg()))
+        self.diag_pub.publish(ru.diagnostic_array(*self.core.status(), self.get_clock().now().to_msg()))
 
     def destroy_node(self) -> None:
         """Destroy the I/O node too."""
@@ -190,21 +189,8 @@ class SessionRecorder(Node):
 
 
 def main(args: Optional[List[str]] = None) -> None:
-    """Run the recorder; SIGINT/SIGTERM close the bag cleanly."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SessionRecorder()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            ok, msg = node.stop()
-            if ok:
-                print(f'session_recorder: {msg}', flush=True)
-            node.destroy_node()
-        rclpy.try_shutdown()
+    """Run the recorder; SIGINT/SIGTERM close the bag cleanly (stop() before the node is destroyed)."""
+    ru.spin_then_close(SessionRecorder, SessionRecorder.stop, 'session_recorder', args)
 
 
 if __name__ == '__main__':

@@ -23,6 +23,7 @@ from rehab_scenarios.overrides import OverrideError, merged_parameters, parse_ov
 from rehab_scenarios.processes import NodeProcess, stop_all
 from rehab_scenarios.scenario_types import Scenario
 from rehab_scenarios.scenarios import SCENARIOS
+from rehab_sim.nodes.stepping import WAITING
 
 RECORDER = 'session_recorder'
 READY_TIMEOUT_S = 60.0
@@ -112,11 +113,19 @@ class ScenarioRun:
             deaf = watcher.not_listening(self.scenario.simulator, names - {self.scenario.simulator, RECORDER})
             if names <= watcher.node_names() and not watcher.recorder_missing(RECORDER, names) and not deaf:
                 watcher.spin_for(0.5)  # discovery settles on both sides
-                return watcher.call_trigger(f'/{self.scenario.simulator}/start', 10.0) or None
+                return self._start_simulator(watcher, end)
         return f'graph not ready after {READY_TIMEOUT_S:.0f} s: waiting for nodes ' \
                f'{sorted(names - watcher.node_names())}, recorder topics ' \
                f'{sorted(watcher.recorder_missing(RECORDER, names))}, subscribers to the simulator ' \
                f'{sorted(deaf)}'
+
+    def _start_simulator(self, watcher, end: float) -> Optional[str]:
+        """Call ~/start until the simulator accepts: it refuses while subscribers are matching."""
+        while True:
+            error = watcher.call_trigger(f'/{self.scenario.simulator}/start', 10.0)
+            if not error or WAITING not in error or time.monotonic() > end:
+                return error or None
+            watcher.spin_for(0.2)
 
     def _run(self, watcher) -> Optional[str]:
         start = time.monotonic()

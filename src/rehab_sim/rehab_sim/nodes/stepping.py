@@ -1,9 +1,11 @@
 """The stepping loop every simulator node shares (knee_sim, lopes_sim): lockstep or real time.
 
 A subclass builds its core, then calls `start_stepping()`. It implements `sim_time_s()`,
-`step_physics(safe)` and `publish_sample(stamp)`; this class owns /clock, the ~/start service,
-the StepGate handshake (rehab_sim.core.step_gate), deadline misses, the real-time safe state
-and the values `sim_time_s`, `finished`, `real_time_factor`, `latency_*` on /diagnostics.
+`step_physics(safe)` and `publish_sample(stamp)`; this class owns /clock, the ~/start service
+(refused until every subscriber the graph shows is matched to the simulator's publishers, so
+no one misses the first state), the StepGate handshake (rehab_sim.core.step_gate), deadline
+misses, the real-time safe state and the values `sim_time_s`, `finished`, `real_time_factor`,
+`latency_*` on /diagnostics.
 """
 from __future__ import annotations
 
@@ -20,6 +22,9 @@ from rehab_common.core.boundary import stamp_to_ns
 from rehab_common.ros.diagnostics import DiagnosticsReporter
 from rehab_common.ros.qos import CLOCK_QOS
 from rehab_sim.core.step_gate import StepGate, StepGateConfig
+
+#: start of the ~/start refusal while subscribers are still matching (the runner retries on it)
+WAITING = 'waiting for subscribers to match: '
 
 
 class SteppedSimulatorNode(Node):
@@ -70,10 +75,23 @@ class SteppedSimulatorNode(Node):
             self._advance()
 
     def _on_start(self, _request, response):
-        response.success = not self.running
-        response.message = 'started' if not self.running else 'already running'
-        self._start()
+        unmatched = [] if self.running else self.unmatched_publishers()
+        response.success = not self.running and not unmatched
+        response.message = ('already running' if self.running else
+                            WAITING + ', '.join(unmatched) if unmatched else 'started')
+        if response.success:
+            self._start()
         return response
+
+    def unmatched_publishers(self) -> list:
+        """Topics whose subscribers in the graph are not all matched to our publisher yet, as
+        'topic (matched of known)': the first lockstep state would be lost to them."""
+        out = []
+        for pub in self.publishers:
+            known, matched = self.count_subscribers(pub.topic_name), pub.get_subscription_count()
+            if matched < known:
+                out.append(f'{pub.topic_name} ({matched} of {known})')
+        return out
 
     def _start(self) -> None:
         if not self.running:

@@ -28,12 +28,18 @@ def joint_state(t, angle, name='knee'):
     return msg
 
 
-def test_learns_the_frequency_and_keeps_each_stamp(graph):
-    _, probe = graph
+def wire(probe):
+    """A /joint_states publisher matched to the node, and the list its estimates land in."""
     out = []
     pub = probe.node.create_publisher(JointState, '/joint_states', STREAM_QOS)
     probe.node.create_subscription(OscillatorState, '/oscillator/state', out.append, STREAM_QOS)
     assert probe.spin_until(lambda: pub.get_subscription_count() > 0, 10.0)
+    return pub, out
+
+
+def test_learns_the_frequency_and_keeps_each_stamp(graph):
+    _, probe = graph
+    pub, out = wire(probe)
     omega, dt, n = 2 * math.pi * 0.8, 0.01, 2000   # 20 s of a ±0.4 rad movement sampled at 100 Hz
     for k in range(n):  # one sample at a time, as lockstep does (queues are shallow by design)
         pub.publish(joint_state(k * dt, 0.4 * math.sin(omega * k * dt)))
@@ -46,10 +52,7 @@ def test_learns_the_frequency_and_keeps_each_stamp(graph):
 
 def test_bad_samples_are_dropped_and_counted(graph):
     _, probe = graph
-    out = []
-    pub = probe.node.create_publisher(JointState, '/joint_states', STREAM_QOS)
-    probe.node.create_subscription(OscillatorState, '/oscillator/state', out.append, STREAM_QOS)
-    assert probe.spin_until(lambda: pub.get_subscription_count() > 0, 10.0)
+    pub, out = wire(probe)
     wrong_size = joint_state(0.0, 0.1)
     wrong_size.position = [0.1, 0.2]
     for msg in (joint_state(0.0, float('nan')), joint_state(0.0, 0.1, name='hip'), wrong_size):
@@ -70,10 +73,7 @@ def test_out_of_range_and_inconsistent_parameters_are_refused(graph):
 
 def test_a_resent_state_gets_the_same_answer_and_an_older_one_none(graph):
     _, probe = graph
-    out = []
-    pub = probe.node.create_publisher(JointState, '/joint_states', STREAM_QOS)
-    probe.node.create_subscription(OscillatorState, '/oscillator/state', out.append, STREAM_QOS)
-    assert probe.spin_until(lambda: pub.get_subscription_count() > 0, 10.0)
+    pub, out = wire(probe)
     for k, t in enumerate((0.0, 0.01)):
         pub.publish(joint_state(t, 0.1 + 0.1 * k))
         assert probe.spin_until(lambda: len(out) > k, 5.0)

@@ -29,9 +29,9 @@ from rehab_control.core.sea_reference import (
     multisine_torque,
     trajectory,
 )
+from rehab_control.nodes.sea_controller_params import PARAMETERS as CONTROLLER_PARAMETERS
+from rehab_control.nodes.sea_controller_params import gains_of
 from rehab_control.nodes.sea_messages import LOPES_JOINTS, stamp_msg
-from rehab_control.nodes.sea_torque_controller import PARAMETERS as CONTROLLER_PARAMETERS
-from rehab_control.nodes.sea_torque_controller import gains_of
 from rehab_msgs.msg import SeaReference
 
 MODES = {'zero_torque': SeaReference.MODE_ZERO_TORQUE, 'impedance': SeaReference.MODE_IMPEDANCE,

@@ -117,6 +117,9 @@ def spin_then_close(factory: Callable[[], Any], close: Callable[[Any], Tuple[boo
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:  # noqa: BLE001 - a callback cut short by a SIGTERM shutdown is not an error
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             ok, msg = close(node)

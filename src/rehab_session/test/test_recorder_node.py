@@ -100,8 +100,8 @@ def test_services_params_diagnostics_simtime_sigterm(tmp_path):
         stop = call(ex, node.create_client(Trigger, '/session_recorder/stop'), Trigger.Request())
         assert stop.success and '2 file(s)' in stop.message
         rec.send_signal(signal.SIGTERM)
-        rec.wait(timeout=15)
-        assert rec.returncode == 0
+        out, _ = rec.communicate(timeout=15)
+        assert rec.returncode == 0, out
     finally:
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)

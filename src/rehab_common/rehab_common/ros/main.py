@@ -29,8 +29,14 @@ def spin(node_factory: Callable[[], Node], args: Optional[List[str]] = None) -> 
         pass
     except (ValueError, rclpy.exceptions.InvalidParameterValueException,
             rclpy.exceptions.ParameterException) as err:
-        print(f'error: {err}', file=sys.stderr)
-        code = 2
+        if node is not None and not rclpy.ok():
+            pass  # a callback cut short by a SIGINT/SIGTERM shutdown, not a refused start-up
+        else:
+            print(f'error: {err}', file=sys.stderr)
+            code = 2
+    except Exception:  # noqa: BLE001 - the same race with any other error type
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             close = getattr(node, 'close', None)

@@ -5,26 +5,22 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from rehab_common.ros.qos import STREAM_QOS
-from rehab_common.testing.ros_graph import NodeProcesses, Probe, isolated_domain
+from rehab_common.testing.ros_graph import node_graph
 from rehab_msgs.msg import ActuatorCommand, KneeAssistanceTerms
 
 
 @pytest.fixture
 def graph(tmp_path):
-    domain = isolated_domain()
-    procs = NodeProcesses(domain, tmp_path)
-    probe = Probe(domain)
-    procs.start('rehab_control', 'knee_assistance', {'mode': 'transparent', 'sync': 'exact'})
-    assert probe.wait_for_node('knee_assistance')
-    cmds, terms = [], []
-    probe.node.create_subscription(ActuatorCommand, '/knee/command', cmds.append, STREAM_QOS)
-    probe.node.create_subscription(KneeAssistanceTerms, '/knee_assistance/terms', terms.append, STREAM_QOS)
-    pubs = (probe.node.create_publisher(JointState, '/joint_states', STREAM_QOS),
-            probe.node.create_publisher(WrenchStamped, '/knee/interaction_force', STREAM_QOS))
-    assert probe.spin_until(lambda: all(p.get_subscription_count() > 0 for p in pubs), 10.0)
-    yield probe, pubs, cmds, terms
-    probe.close()
-    procs.stop()
+    with node_graph(tmp_path) as (procs, probe):
+        procs.start('rehab_control', 'knee_assistance', {'mode': 'transparent', 'sync': 'exact'})
+        assert probe.wait_for_node('knee_assistance')
+        cmds, terms = [], []
+        probe.node.create_subscription(ActuatorCommand, '/knee/command', cmds.append, STREAM_QOS)
+        probe.node.create_subscription(KneeAssistanceTerms, '/knee_assistance/terms', terms.append, STREAM_QOS)
+        pubs = (probe.node.create_publisher(JointState, '/joint_states', STREAM_QOS),
+                probe.node.create_publisher(WrenchStamped, '/knee/interaction_force', STREAM_QOS))
+        assert probe.spin_until(lambda: all(p.get_subscription_count() > 0 for p in pubs), 10.0)
+        yield probe, pubs, cmds, terms
 
 
 def sample(pubs, k, angle=0.1, force=2.0, with_force=True):

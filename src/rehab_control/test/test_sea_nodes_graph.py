@@ -9,7 +9,7 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from rehab_common.ros.qos import STREAM_QOS
-from rehab_common.testing.ros_graph import NodeProcesses, Probe, isolated_domain
+from rehab_common.testing.ros_graph import node_graph
 from rehab_msgs.msg import ActuatorCommand, SeaReference, SeaState
 
 JOINTS = ['pelvis_forward', 'pelvis_sideways', 'left_hip_abduction', 'left_hip_flexion', 'left_knee_flexion',
@@ -20,10 +20,7 @@ ALL = JOINTS[:2] + ['pelvis_vertical'] + JOINTS[2:]
 @pytest.fixture(scope='module')
 def graph(tmp_path_factory):
     log_dir = tmp_path_factory.mktemp('sea_nodes')
-    domain = isolated_domain()
-    procs = NodeProcesses(domain, log_dir)
-    probe = Probe(domain)
-    try:
+    with node_graph(log_dir) as (procs, probe):
         procs.start('rehab_control', 'sea_torque_controller', {'reference_timeout_s': 0.02})
         procs.start('rehab_control', 'joint_impedance', {})
         assert probe.wait_for_node('sea_torque_controller') and probe.wait_for_node('joint_impedance')
@@ -38,9 +35,6 @@ def graph(tmp_path_factory):
                 'ref': node.create_publisher(SeaReference, '/lopes/torque_reference', STREAM_QOS)}
         assert probe.spin_until(lambda: all(p.get_subscription_count() > 0 for p in pubs.values()), 15.0)
         yield probe, pubs, box, log_dir
-    finally:
-        probe.close()
-        procs.stop()
 
 
 def tick(probe, pubs, box, k, knee=0.2, tau=1.0):

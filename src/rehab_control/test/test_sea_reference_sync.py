@@ -10,7 +10,7 @@ import pytest
 from sensor_msgs.msg import JointState
 
 from rehab_common.ros.qos import STREAM_QOS
-from rehab_common.testing.ros_graph import NodeProcesses, Probe, executable, isolated_domain
+from rehab_common.testing.ros_graph import executable, isolated_domain, node_graph
 from rehab_control.nodes.sea_messages import LOPES_JOINTS
 from rehab_msgs.msg import ActuatorCommand, SeaReference, SeaState
 
@@ -21,10 +21,7 @@ KNEE = JOINTS.index('left_knee_flexion')
 
 @pytest.fixture(scope='module')
 def graph(tmp_path_factory):
-    domain = isolated_domain()
-    procs = NodeProcesses(domain, tmp_path_factory.mktemp('sea_reference_sync'))
-    probe = Probe(domain)
-    try:
+    with node_graph(tmp_path_factory.mktemp('sea_reference_sync')) as (procs, probe):
         procs.start('rehab_control', 'sea_torque_controller', {'reference_sync': 'exact'})
         assert probe.wait_for_node('sea_torque_controller')
         box = {'cmd': [], 'applied': []}
@@ -36,9 +33,6 @@ def graph(tmp_path_factory):
                 'ref': probe.node.create_publisher(SeaReference, '/lopes/torque_reference', STREAM_QOS)}
         assert probe.spin_until(lambda: all(p.get_subscription_count() > 0 for p in pubs.values()), 15.0)
         yield probe, pubs, box
-    finally:
-        probe.close()
-        procs.stop()
 
 
 def reference(k, torque):

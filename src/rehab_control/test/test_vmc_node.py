@@ -11,7 +11,7 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from rehab_common.ros.qos import STREAM_QOS
-from rehab_common.testing.ros_graph import NodeProcesses, Probe, isolated_domain
+from rehab_common.testing.ros_graph import node_graph
 from rehab_control.core.vmc import VirtualModelController, VmcConfig
 from rehab_description.lopes_model import LOPES_JOINT_NAMES, LopesModel
 from rehab_msgs.msg import SeaReference
@@ -23,10 +23,7 @@ OUT = ['left_hip_flexion', 'left_knee_flexion', 'right_hip_flexion', 'right_knee
 @pytest.fixture(scope='module')
 def graph(tmp_path_factory):
     log_dir = tmp_path_factory.mktemp('vmc_node')
-    domain = isolated_domain()
-    procs = NodeProcesses(domain, log_dir)
-    probe = Probe(domain)
-    try:
+    with node_graph(log_dir) as (procs, probe):
         procs.start('rehab_control', 'vmc', {'reference.x_m': 0.0, 'reference.z_m': -0.78})
         assert probe.wait_for_node('vmc'), 'vmc did not start'
         box = []
@@ -34,9 +31,6 @@ def graph(tmp_path_factory):
         pub = probe.node.create_publisher(JointState, '/joint_states', STREAM_QOS)
         assert probe.spin_until(lambda: pub.get_subscription_count() > 0, 15.0)
         yield probe, pub, box, log_dir
-    finally:
-        probe.close()
-        procs.stop()
 
 
 def joint_state(k, q, velocity=None):

@@ -6,20 +6,16 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from rehab_common.ros.qos import STREAM_QOS
-from rehab_common.testing.ros_graph import NodeProcesses, Probe, isolated_domain
+from rehab_common.testing.ros_graph import node_graph
 from rehab_msgs.msg import OscillatorState
 
 
 @pytest.fixture
 def graph(tmp_path):
-    domain = isolated_domain()
-    procs = NodeProcesses(domain, tmp_path)
-    probe = Probe(domain)
-    procs.start('rehab_estimation', 'adaptive_oscillator', {'initial_frequency_rad_s': 3.0})
-    assert probe.wait_for_node('adaptive_oscillator')
-    yield procs, probe
-    probe.close()
-    procs.stop()
+    with node_graph(tmp_path) as (procs, probe):
+        procs.start('rehab_estimation', 'adaptive_oscillator', {'initial_frequency_rad_s': 3.0})
+        assert probe.wait_for_node('adaptive_oscillator')
+        yield procs, probe
 
 
 def joint_state(t, angle, name='knee'):

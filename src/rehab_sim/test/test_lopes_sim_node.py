@@ -8,7 +8,7 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from rehab_common.ros.qos import STREAM_QOS
-from rehab_common.testing.ros_graph import NodeProcesses, Probe, executable, isolated_domain
+from rehab_common.testing.ros_graph import executable, isolated_domain, node_graph
 from rehab_msgs.msg import ActuatorCommand, SeaState
 
 ACTUATED = ('pelvis_forward', 'pelvis_sideways', 'left_hip_abduction', 'left_hip_flexion',
@@ -19,12 +19,8 @@ ALL9 = ACTUATED[:2] + ('pelvis_vertical',) + LEGS
 
 @pytest.fixture
 def graph(tmp_path):
-    domain = isolated_domain()
-    procs = NodeProcesses(domain, tmp_path)
-    probe = Probe(domain)
-    yield procs, probe
-    probe.close()
-    procs.stop()
+    with node_graph(tmp_path) as (procs, probe):
+        yield procs, probe
 
 
 def command(stamp, value=0.0, mode=ActuatorCommand.MODE_MOTOR_VELOCITY, names=ACTUATED):

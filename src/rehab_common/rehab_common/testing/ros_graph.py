@@ -4,13 +4,14 @@ Used by the process-level tests of every package (tier (b) and (c) of the style 
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
 import os
 from pathlib import Path
 import random
 import signal
 import subprocess
 import time
-from typing import Callable, Dict, List, Optional, Sequence
+from typing import Callable, Dict, Iterator, List, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.srv import SetParameters
@@ -115,3 +116,17 @@ class Probe:
         self.executor.shutdown()
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
+
+
+@contextmanager
+def node_graph(log_dir: Path) -> Iterator[Tuple['NodeProcesses', 'Probe']]:
+    """An isolated domain with its NodeProcesses and a Probe; both stopped on exit, also when
+    the set-up inside the block fails."""
+    domain = isolated_domain()
+    procs = NodeProcesses(domain, log_dir)
+    probe = Probe(domain)
+    try:
+        yield procs, probe
+    finally:
+        probe.close()
+        procs.stop()

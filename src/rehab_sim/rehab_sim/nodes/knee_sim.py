@@ -20,16 +20,11 @@ from rehab_sim.core.knee_command import command_torque
 from rehab_sim.core.knee_movement import MovementConfig
 from rehab_sim.core.knee_sim_config import KneeSimConfig
 from rehab_sim.core.knee_simulator import KneeSimulator
-from rehab_sim.nodes.stepping import SteppedSimulatorNode
+from rehab_sim.nodes.stepping import SteppedSimulatorNode, stepping_parameters
 
 PARAMETERS = (
     ParamSpec('joint_name', 'knee', 'joint name in JointState and ActuatorCommand', read_only=True),
-    ParamSpec('lockstep', True, 'advance only when the command of the current tick arrived', read_only=True),
-    ParamSpec('start_on_request', False, 'wait for ~/start before the first tick', read_only=True),
-    ParamSpec('end_time_s', 0.0, 'stop stepping at this simulated time, 0 = never [s]', 0.0, 1e6, read_only=True),
-    ParamSpec('control_period_steps', 1, 'physics steps of 1 ms per control tick [-]', 1, 100, read_only=True),
-    ParamSpec('command_timeout_s', 0.5, 'lockstep: wall wait before a deadline miss; real time: '
-              'command age that triggers the safe state (zero torque) [s]', 1e-3, 60.0),
+    *stepping_parameters('zero torque'),
     ParamSpec('seed', 1, 'seed of the force-sensor noise [-]', 0, 2**31 - 1, read_only=True),
     ParamSpec('force_noise_std_n', 0.1, 'interaction-force sensor noise, standard deviation [N]', 0.0, 10.0,
               read_only=True),

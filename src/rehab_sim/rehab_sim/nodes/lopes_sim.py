@@ -31,16 +31,11 @@ from rehab_sim.core.lopes_simulator import (
     LopesSimulator,
     wearer_joint,
 )
-from rehab_sim.nodes.stepping import SteppedSimulatorNode
+from rehab_sim.nodes.stepping import SteppedSimulatorNode, stepping_parameters
 
 PARAMETERS = (
     ParamSpec('urdf_path', '', "LOPES URDF; '' = rehab_description's lopes.urdf", read_only=True),
-    ParamSpec('lockstep', True, 'advance only when the command of the current tick arrived', read_only=True),
-    ParamSpec('start_on_request', False, 'wait for ~/start before the first tick', read_only=True),
-    ParamSpec('end_time_s', 0.0, 'stop stepping at this simulated time, 0 = never [s]', 0.0, 1e6, read_only=True),
-    ParamSpec('control_period_steps', 1, 'physics ticks of 1 ms per control tick [-]', 1, 100, read_only=True),
-    ParamSpec('command_timeout_s', 0.5, 'lockstep: wall wait before a deadline miss; real time: '
-              'command age that triggers the safe state (MODE_OFF, zero spring torque) [s]', 1e-3, 60.0),
+    *stepping_parameters('MODE_OFF, zero spring torque'),
     ParamSpec('seed', 1, "seed of the wearer's stride-time variability [-]", 0, 2**31 - 1, read_only=True),
     ParamSpec('restrained', False, 'exoskeleton joints locked at 0 (SEA bandwidth test, thesis §2.4.1)',
               read_only=True),

@@ -20,8 +20,24 @@ from std_srvs.srv import Trigger
 
 from rehab_common.core.boundary import stamp_to_ns
 from rehab_common.ros.diagnostics import DiagnosticsReporter
+from rehab_common.ros.params import ParamSpec
 from rehab_common.ros.qos import CLOCK_QOS
 from rehab_sim.core.step_gate import StepGate, StepGateConfig
+
+
+def stepping_parameters(safe_state: str) -> tuple:
+    """The ParamSpec rows this class reads, for the simulator's PARAMETERS table; `safe_state`
+    names what a stale command stream does to the actuators in real time."""
+    return (
+        ParamSpec('lockstep', True, 'advance only when the command of the current tick arrived', read_only=True),
+        ParamSpec('start_on_request', False, 'wait for ~/start before the first tick', read_only=True),
+        ParamSpec('end_time_s', 0.0, 'stop stepping at this simulated time, 0 = never [s]', 0.0, 1e6,
+                  read_only=True),
+        ParamSpec('control_period_steps', 1, 'physics steps of 1 ms per control tick [-]', 1, 100,
+                  read_only=True),
+        ParamSpec('command_timeout_s', 0.5, 'lockstep: wall wait before a deadline miss; real time: '
+                  f'command age that triggers the safe state ({safe_state}) [s]', 1e-3, 60.0))
+
 
 #: start of the ~/start refusal while subscribers are still matching (the runner retries on it)
 WAITING = 'waiting for subscribers to match: '

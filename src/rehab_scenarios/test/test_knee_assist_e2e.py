@@ -12,6 +12,7 @@ import subprocess
 import pytest
 
 from rehab_common.testing.ros_graph import isolated_domain
+from rehab_session.analysis.mcap_check import mcap_check
 from rehab_session.core.bag_reader import BagReader
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -104,3 +105,4 @@ def test_the_bag_is_readable_by_rosbags_and_holds_every_tick(runs):
     assert set(BagReader(bag).topics()) >= {'/clock', '/diagnostics', '/sim/knee/ground_truth',
                                             '/knee_assistance/terms', '/knee/interaction_force'}
     assert (runs['base'] / 'assist' / 'plots' / 'knee_assist.png').stat().st_size > 10_000
+    assert mcap_check(sorted(bag.glob('*.mcap'))) in ([], None)  # Foxglove's Go reader; None: no go here

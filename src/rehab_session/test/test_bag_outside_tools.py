@@ -1,4 +1,5 @@
-"""Bags checked against readers nobody here wrote: rosbags (PyPI) and rosbag2's MCAP storage rules.
+"""Bags checked against readers nobody here wrote: rosbags (PyPI), rosbag2's MCAP storage rules, and
+tools/mcap_check, built on Foxglove's Go MCAP library (every bag clean, corrupted copies reported).
 
 ``ros2 bag play`` is not installed here, so the fields rosbag2 reads are asserted the way its sources
 read them (rosbag2_storage_mcap mcap_storage.cpp ``read_metadata``/``read_and_enqueue_message``,
@@ -13,10 +14,13 @@ and metadata.yaml v9 with every key ``decode`` requires.
 
 import math
 from pathlib import Path
+import subprocess
 import sys
+import zlib
 
 from mcap.reader import make_reader
 import numpy as np
+import pytest
 from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import JointState
@@ -24,6 +28,7 @@ from std_msgs.msg import String
 import yaml
 
 from rehab_session.analysis.doctor import doctor
+from rehab_session.analysis.mcap_check import find_mcap_check, mcap_check
 from rehab_session.bench.analysis import streams
 from rehab_session.bench.fast_bag import write_fast_bag
 from rehab_session.core.bag_metadata import qos_profile
@@ -97,23 +102,17 @@ def check_rosbag2_fields(bag: Path):
             check_bag_metadata(yaml.safe_load(records[-1].metadata['serialized_metadata']))
 
 
-def test_fast_bag_deserializes_with_rosbags(tmp_path):
+def fast_bag(tmp_path: Path) -> Path:
+    """The benchmark's synthesised bag: 1250 messages in 3 zstd chunks."""
     bag = tmp_path / 'fast'
     n = write_fast_bag(bag, streams(), 0.25, 1000.0, lambda t: np.sin(3.77 * t),
                        {'rehab_session': {'scenario_name': 't'}}, steps_per_chunk=100)
-    seen = 0
-    with AnyReader([bag]) as reader:
-        for conn, t_ns, raw in reader.messages():
-            msg = reader.deserialize(raw, conn.msgtype)
-            seen += 1
-            if conn.topic == '/joint_states':
-                assert msg.name == ['knee'] and math.isclose(msg.position[0], math.sin(3.77e-9 * t_ns), abs_tol=1e-12)
-                assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == t_ns
-    assert seen == n == 1250
-    check_rosbag2_fields(bag)
+    assert n == 1250
+    return bag
 
 
-def test_bag_writer_fields_rosbag2_reads(tmp_path):
+def writer_bag(tmp_path: Path) -> Path:
+    """BagWriter's bag: small chunks, a latched topic, a type without definition, one split (2 files)."""
     bag = tmp_path / 'w'
     w = BagWriter(bag, BagWriterConfig(chunk_size_bytes=2000), {'rehab_session': {'scenario_name': 's'}},
                   {'scenario_name': 's'})
@@ -132,8 +131,81 @@ def test_bag_writer_fields_rosbag2_reads(tmp_path):
     w.write(tu, b'\x00\x01\x00\x00', 500)
     w.close()
     assert len(w.files) == 2
+    return bag
+
+
+def test_fast_bag_deserializes_with_rosbags(tmp_path):
+    bag = fast_bag(tmp_path)
+    seen = 0
+    with AnyReader([bag]) as reader:
+        for conn, t_ns, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            seen += 1
+            if conn.topic == '/joint_states':
+                assert msg.name == ['knee'] and math.isclose(msg.position[0], math.sin(3.77e-9 * t_ns), abs_tol=1e-12)
+                assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == t_ns
+    assert seen == 1250
+    check_rosbag2_fields(bag)
+
+
+def test_bag_writer_fields_rosbag2_reads(tmp_path):
+    bag = writer_bag(tmp_path)
     check_rosbag2_fields(bag)
     with AnyReader([bag]) as reader:
         conns = [c for c in reader.connections if c.topic != '/unknown']
         got = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections=conns)]
     assert len(got) == 302  # 300 + the latched message, repeated at the split
+
+
+def go_checker() -> Path:
+    """tools/mcap_check (Foxglove's Go MCAP library): skip only where go is absent, else it must be built."""
+    try:
+        exe = find_mcap_check()
+    except FileNotFoundError as e:
+        pytest.fail(str(e))
+    if exe is None:
+        pytest.skip('tools/mcap_check is not built and go is not on PATH (scripts/setup builds it with go)')
+    return exe
+
+
+@pytest.mark.parametrize('make', [fast_bag, writer_bag])
+def test_go_mcap_check_passes_every_bag(tmp_path, make):
+    go_checker()
+    files = sorted(make(tmp_path).glob('*.mcap'))
+    assert files and mcap_check(files) == []
+
+
+def test_go_mcap_check_reports_a_flipped_chunk_byte_and_a_truncation(tmp_path):
+    exe = go_checker()
+    clean = (fast_bag(tmp_path) / 'bag_0.mcap').read_bytes()
+    with open(tmp_path / 'fast' / 'bag_0.mcap', 'rb') as fh:
+        ci = make_reader(fh).get_summary().chunk_indexes[1]
+    data = bytearray(clean)
+    # MCAP spec "Chunk": opcode+length (9 bytes), times/size/crc (28), compression string (4 + n), records (8 + n)
+    records = ci.chunk_start_offset + 9 + 28 + 4 + len(ci.compression) + 8
+    data[records + ci.compressed_size // 2] ^= 0xFF
+    (tmp_path / 'flipped.mcap').write_bytes(bytes(data))
+    (tmp_path / 'truncated.mcap').write_bytes(clean[:ci.chunk_start_offset + 100])
+    for name, want in (('flipped', f'chunk at offset {ci.chunk_start_offset}: '), ('truncated', 'truncated')):
+        res = subprocess.run([str(exe), str(tmp_path / f'{name}.mcap')], capture_output=True, text=True, timeout=60)
+        assert res.returncode == 1, res.stdout + res.stderr
+        assert want in res.stdout and ': ok (' not in res.stdout, res.stdout
+        assert 'goroutine' not in res.stdout + res.stderr and 'panic' not in res.stdout + res.stderr
+
+
+def test_data_section_crc_covers_records_outside_chunks(tmp_path):
+    """DataEnd holds the CRC-32 of every byte before it (MCAP spec "Data End"), so a flipped byte in a
+    Schema record, which no chunk CRC covers, is reported by doctor.py and by the Go checker."""
+    path = writer_bag(tmp_path) / 'bag_0.mcap'
+    clean = path.read_bytes()
+    data_end = clean.index(b'\x0f\x04\x00\x00\x00\x00\x00\x00\x00')  # opcode 0x0F, record length 4
+    crc = int.from_bytes(clean[data_end + 9:data_end + 13], 'little')
+    assert crc != 0 and crc == zlib.crc32(clean[:data_end])
+    data = bytearray(clean)
+    at = clean.index(b'float64[] position')  # the JointState schema text, in the data section
+    data[at] ^= 0x20                          # 'f' -> 'F': still parses, only the CRC can tell
+    bad = tmp_path / 'schema_flipped.mcap'
+    bad.write_bytes(bytes(data))
+    assert doctor(path) == [] and doctor(bad) != []
+    if find_mcap_check() is not None:
+        assert mcap_check([path]) == [] and mcap_check([bad])

@@ -1,7 +1,8 @@
 """Structural checks of one MCAP file, in the spirit of the mcap CLI's ``doctor`` (Python ``mcap`` only).
 
 The Go CLI could not be installed here (the Go module proxy answers 403 for
-github.com/foxglove/mcap/go/cli/mcap), so the checks the issue cares about are done with the
+github.com/foxglove/mcap/go/cli/mcap); tools/mcap_check checks the same on Foxglove's Go library
+instead (docs/architecture.md "Checking recorded bags"). Here the checks are done with the
 mcap library's own parser: every record parses in one streaming pass with CRC validation
 (chunk CRCs and the data-section CRC), messages reference known channels and channels known
 schemas, messages inside each chunk lie within the chunk's [start, end] times, summary offsets

@@ -9,7 +9,9 @@ are written with mcap.records, so their layout is the library's. File layout (MC
 magic, Header, then in the data section Schema/Channel records (unchunked, written at once,
 so a crashed file still declares them), Metadata, Chunk + its MessageIndex records; then DataEnd,
 summary (Schema, Channel, Statistics, ChunkIndex, MetadataIndex groups + SummaryOffsets, CRC'd),
-Footer, magic. The data-section CRC is 0 (not computed), which the spec allows.
+Footer, magic. DataEnd carries the CRC-32 of every byte before it (magic included), kept as a
+running CRC of the writes, so damage outside chunks (Schema text, Channel or Metadata records) is
+detectable too.
 """
 
 from __future__ import annotations
@@ -77,6 +79,7 @@ class ChunkedMcapWriter:
         self.message_count = 0
         self.start_ns = 0
         self.end_ns = 0
+        self._data_crc = 0
         self._reset_chunk()
 
     def _reset_chunk(self) -> None:
@@ -89,6 +92,7 @@ class ChunkedMcapWriter:
     def _write(self, data: bytes) -> int:
         at = self._out.tell()
         self._out.write(data)
+        self._data_crc = zlib.crc32(data, self._data_crc)
         return at
 
     def start(self, profile: str, library: str) -> None:
@@ -175,7 +179,7 @@ class ChunkedMcapWriter:
     def finish(self) -> None:
         """Close the chunk, write DataEnd, the summary, the Footer and the magic."""
         self.close_chunk()
-        self._write(_records(DataEnd(data_section_crc=0)))
+        self._write(_records(DataEnd(data_section_crc=self._data_crc)))
         summary_start = self._out.tell()
         stats = Statistics(message_count=self.message_count, schema_count=len(self._schemas),
                            channel_count=len(self._channels), attachment_count=0,

@@ -25,37 +25,17 @@ import numpy as np
 
 
 def synthesise(bag_dir: Path, seconds: float, rate_hz: float = 1000.0) -> int:
-    """Write the bag; returns the number of messages."""
+    """Write the bag of every 1 kHz knee-graph topic but /clock (:func:`streams` with /knee/command) and
+    1 Hz diagnostics; returns the number of messages."""
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-    from geometry_msgs.msg import WrenchStamped
     from rclpy.serialization import serialize_message
-    from sensor_msgs.msg import JointState
 
-    from rehab_msgs.msg import KneeAssistanceTerms, KneeGroundTruth, OscillatorState
-    from rehab_session.analysis.cdr_layout import message_layout
     from rehab_session.core.bag_writer import BagWriter, BagWriterConfig, TopicSpec
     from rehab_session.core.msgdefs import build_definition
 
-    def hdr(m):
-        m.header.frame_id = 'knee'
-        return m
-    templates = {
-        '/joint_states': (hdr(JointState(name=['knee'], position=[0.0], velocity=[0.0], effort=[0.0])), 'position[0]'),
-        '/knee/interaction_force': (hdr(WrenchStamped()), 'wrench.force.x'),
-        '/sim/knee/ground_truth': (hdr(KneeGroundTruth(movement_frequency_rad_s=3.77)), 'human_torque_nm'),
-        '/oscillator/state': (hdr(OscillatorState(joint_name='knee', frequency_rad_s=[3.77], amplitude_rad=[0.4])),
-                              'phase_rad'),
-        '/knee_assistance/terms': (hdr(KneeAssistanceTerms()), 'assist_torque_nm'),
-    }
     w = BagWriter(bag_dir, BagWriterConfig(), {'rehab_session': {'scenario_name': 'bench'}})
-    topics = []
-    for topic, (msg, field) in templates.items():
-        tname = type(msg).__module__.split('.')[0] + '/msg/' + type(msg).__name__
-        defn = build_definition(tname)
-        data = serialize_message(msg)
-        lay = message_layout(tname, defn, data)
-        off = next(lf.offset for lf in lay.leaves if lf.path == field)
-        topics.append((w.add_topic(TopicSpec(topic, tname, defn)), bytearray(data), off))
+    topics = [(w.add_topic(TopicSpec(topic, tname, defn)), bytearray(data), off)
+              for topic, tname, defn, data, off in streams(with_command=True)]
     diag_t = DiagnosticArray
     did = w.add_topic(TopicSpec('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray',
                                 build_definition('diagnostic_msgs/msg/DiagnosticArray')))
@@ -83,13 +63,14 @@ def synthesise(bag_dir: Path, seconds: float, rate_hz: float = 1000.0) -> int:
     return n
 
 
-def streams():
-    """(topic, type, definition, template CDR, offset of the patched value) of the five knee topics."""
+def streams(with_command: bool = False):
+    """(topic, type, definition, template CDR, offset of the patched value) of the five knee topics
+    (+ /knee/command, the controller's ActuatorCommand, ``with_command``)."""
     from geometry_msgs.msg import WrenchStamped
     from rclpy.serialization import serialize_message
     from sensor_msgs.msg import JointState
 
-    from rehab_msgs.msg import KneeAssistanceTerms, KneeGroundTruth, OscillatorState
+    from rehab_msgs.msg import ActuatorCommand, KneeAssistanceTerms, KneeGroundTruth, OscillatorState
     from rehab_session.analysis.cdr_layout import message_layout
     from rehab_session.core.msgdefs import build_definition
     out = []
@@ -99,7 +80,9 @@ def streams():
             ('/sim/knee/ground_truth', KneeGroundTruth(movement_frequency_rad_s=3.77), 'human_torque_nm'),
             ('/oscillator/state', OscillatorState(joint_name='knee', frequency_rad_s=[3.77], amplitude_rad=[0.4]),
              'phase_rad'),
-            ('/knee_assistance/terms', KneeAssistanceTerms(), 'assist_torque_nm')):
+            ('/knee_assistance/terms', KneeAssistanceTerms(), 'assist_torque_nm'),
+            *((('/knee/command', ActuatorCommand(name=['knee'], mode=[ActuatorCommand.MODE_TORQUE], value=[0.0]),
+                'value[0]'),) if with_command else ())):
         msg.header.frame_id = 'knee'
         tname = type(msg).__module__.split('.')[0] + '/msg/' + type(msg).__name__
         defn, data = build_definition(tname), serialize_message(msg)

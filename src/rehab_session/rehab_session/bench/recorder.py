@@ -1,11 +1,12 @@
 """Benchmark: session_recorder CPU share and loss while bag_replay plays the knee topic set in real time.
 
 ``python -m rehab_session.bench.recorder [--seconds S] [--no-docs]`` prints a markdown section and
-writes it into docs/benchmarks.md (section 'recorder', rehab_scenarios.bench.report). Load: the five
-1 kHz knee topics + 1 Hz diagnostics (synthetic bag, bench.analysis.synthesise) played at rate 1
-by bag_replay, i.e. the traffic of the full knee graph at real time (5 kHz); run once in wall time and
-once in sim time (bag_replay publishes /clock too, recorder use_sim_time). CPU share = recorder
-utime+stime (/proc/<pid>/stat) over the playback wall time, in % of one core.
+writes it into docs/benchmarks.md (section 'recorder', rehab_scenarios.bench.report). Load: the six
+1 kHz topics of the knee graph + 1 Hz diagnostics (synthetic bag, bench.analysis.synthesise) played at
+rate 1 by bag_replay, i.e. the full knee graph's traffic at real time (6 kHz); run once in wall time and
+once in sim time (bag_replay publishes /clock too, 7 kHz, recorder use_sim_time). CPU share = recorder
+utime+stime (/proc/<pid>/stat) over the playback wall time, in % of one core. On the same playback
+bench/bare_subscriber.py subscribes and takes like the recorder and keeps nothing: the floor.
 """
 from __future__ import annotations
 
@@ -66,7 +67,7 @@ def _resume(env: dict) -> None:
 
 def _run(seconds: float, sim_time: bool) -> Dict[str, Any]:
     """One recording of the played knee topic set; returns counts, wall time and CPU seconds."""
-    from rehab_session.bench.analysis import synthesise
+    from rehab_session.bench.analysis import streams, synthesise
     from rehab_session.core.bag_reader import BagReader
     tmp = Path(tempfile.mkdtemp(prefix='rehab_recbench_'))
     env = dict(os.environ, ROS_DOMAIN_ID=str(random.randint(100, 230)), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
@@ -79,6 +80,10 @@ def _run(seconds: float, sim_time: bool) -> Dict[str, Any]:
                                 '-p', 'exclude_regex:=^/(rosout|parameter_events|diagnostics)$'],
                                env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         procs.append(rec)
+        played = [t for t, *_ in streams(with_command=True)] + (['/clock'] if sim_time else [])
+        bare = subprocess.Popen([sys.executable, '-m', 'rehab_session.bench.bare_subscriber', *played], env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        procs.append(bare)
         time.sleep(2.0)
         play = subprocess.Popen([_exe('bag_replay'), '--ros-args', '-p', f'bag:={tmp / "src"}',
                                  '-p', 'exclude_regex:=^/diagnostics$', '-p', 'start_paused:=true',
@@ -88,19 +93,22 @@ def _run(seconds: float, sim_time: bool) -> Dict[str, Any]:
         time.sleep(3.0)   # discovery and matching before anything is sent
         subprocess.run(['ros2', 'service', 'call', '/bag_replay/resume', 'std_srvs/srv/Trigger'], env=env,
                        capture_output=True, timeout=30) if shutil.which('ros2') else _resume(env)
-        c0, w0, th0 = _cpu_s(rec.pid), time.monotonic(), _threads_s(rec.pid)
+        c0, w0, th0, b0 = _cpu_s(rec.pid), time.monotonic(), _threads_s(rec.pid), _cpu_s(bare.pid)
         line = ''
         while 'finished' not in line and play.poll() is None:
             line = play.stdout.readline() if play.stdout else ''
-        c1, w1, th1 = _cpu_s(rec.pid), time.monotonic(), _threads_s(rec.pid)
+        c1, w1, th1, b1 = _cpu_s(rec.pid), time.monotonic(), _threads_s(rec.pid), _cpu_s(bare.pid)
         time.sleep(2.0)  # retransmissions after a starved moment; stop() then takes what is queued
-        rec.send_signal(signal.SIGINT)
+        for p in (rec, bare):
+            p.send_signal(signal.SIGINT)
         rec.wait(timeout=30)
+        bare_out = bare.communicate(timeout=30)[0]
         n_pub = n_src - int(seconds)  # diagnostics were not played
         n_pub += int(seconds * 1000) if sim_time else 0  # bag_replay: one /clock per 1 ms step
         per_topic = Counter(m.topic for m in BagReader(tmp / 'rec').messages(decode=False))
         short = {t: int(seconds * 1000) - n for t, n in per_topic.items() if n < int(seconds * 1000)}
-        return {'n_pub': n_pub, 'n_rec': sum(per_topic.values()), 'short': short,
+        return {'n_pub': n_pub, 'n_rec': sum(per_topic.values()), 'short': short, 'bare': b1 - b0,
+                'n_bare': int(bare_out.rsplit('taken ', 1)[1].split()[0]) if 'taken ' in bare_out else -1,
                 'size': sum(f.stat().st_size for f in (tmp / 'rec').glob('*.mcap')), 'wall': w1 - w0,
                 'cpu': c1 - c0, 'dds': th1['dds'] - th0['dds'], 'python': th1['python'] - th0['python']}
     finally:
@@ -128,8 +136,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         return lambda x: f'{100 * x[key] / x["wall"]:.1f} %'
     body = '\n'.join([
         head, '',
-        f'Load: bag_replay plays {args.seconds:g} s of the knee topic set (5 topics at 1 kHz, reliable) at '
-        'rate 1 into `session_recorder` (queue_depth 5000, record all). Wall time: `use_sim_time` false, '
+        f'Load: bag_replay plays {args.seconds:g} s of the complete knee graph\'s 1 kHz topics (joint states, '
+        'interaction force, ground truth, oscillator state, assistance terms, actuator command: 6 topics, '
+        'reliable) at rate 1 into `session_recorder` (queue_depth 5000, record all). Wall time: `use_sim_time` false, '
         'no /clock. Sim time (as in the scenarios): bag_replay also publishes /clock at 1 kHz '
         '(`publish_clock`), the recorder runs with `use_sim_time` true, records /clock and stamps from it.', '',
         '| quantity | wall time | sim time | goal |', '|---|---|---|---|',
@@ -140,10 +149,17 @@ def main(argv: Optional[List[str]] = None) -> int:
         row('recorder CPU, % of one core', pct('cpu'), '< 10 %'),
         row('of which Fast DDS receive threads (`dds.*`)', pct('dds')),
         row('of which the Python thread (take_message, stamping, MCAP, executor)', pct('python')),
-        '', 'Floor not set by this code: the middleware receive thread (~10-12 us per message) and '
-        '`take_message` itself (~5 us per message measured in isolation, message info dict included) '
-        'are ~8 % of a core at 5 kHz; an idle rclpy executor wake-up costs ~0.75 ms (1.5 % at 20 Hz), '
-        'hence one 10 Hz timer (poll_period_s 0.1). In sim time the recorder reads /clock once: the '
+        row('floor: bare subscriber on the same playback (same QoS, takes every message, keeps none)',
+            lambda x: f'{100 * x["bare"] / x["wall"]:.1f} % ({x["n_bare"]} taken)'),
+        row('recorder / floor', lambda x: f'{x["cpu"] / x["bare"]:.2f}' if x['bare'] else 'n/a'),
+        row('recorder minus floor (stamping, MCAP, zstd, files, executor)',
+            lambda x: f'{100 * (x["cpu"] - x["bare"]) / x["wall"]:.1f} %'),
+        '', 'The floor is what any rclpy subscriber pays for these messages: Fast DDS\'s shared-memory '
+        'receive thread (~10 us per message here) and `take_message` (~5 us), measured in the same run by '
+        'the bare subscriber; a C++ recorder (rosbag2) would still pay the receive thread. An idle rclpy '
+        'executor wake-up costs ~0.6 ms (an idle recorder: 1.4 % of a core at poll_period_s 0.1, 0.8 % at 0.2), '
+        'hence one 5 Hz timer (poll_period_s 0.2). '
+        'In sim time the recorder reads /clock once: the '
         'recorded samples feed its receive-time map, and rclpy\'s own /clock subscription (one executor '
         'callback per message; with it the sim-time run measured 23.9 % of a core on 2026-12-14) is replaced '
         'by setting the ROS clock from that map after each poll. /clock samples missing under load are lost '

@@ -45,7 +45,7 @@ PARAMETERS = [
     ParamSpec('chunk_size_bytes', 1 << 20, 'MCAP chunk size, uncompressed [bytes]', 1024, 1 << 30, read_only=True),
     ParamSpec('discovery_period_s', 0.2, 'graph poll period [s] (wall clock; a multiple of poll_period_s)',
               0.01, 10.0, read_only=True),
-    ParamSpec('poll_period_s', 0.1, 'period of taking queued messages [s] (wall clock); keep '
+    ParamSpec('poll_period_s', 0.2, 'period of taking queued messages [s] (wall clock); keep '
               'poll_period_s * topic rate well below queue_depth', 0.001, 1.0, read_only=True),
     ParamSpec('record_node_parameters', True, 'at start, write every node\'s parameters into MCAP metadata '
               'records "parameters:<node>"'),

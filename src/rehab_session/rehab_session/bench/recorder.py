@@ -5,8 +5,8 @@ writes it into docs/benchmarks.md (section 'recorder', rehab_scenarios.bench.rep
 1 kHz topics of the knee graph + 1 Hz diagnostics (synthetic bag, bench.analysis.synthesise) played at
 rate 1 by bag_replay, i.e. the full knee graph's traffic at real time (6 kHz); run once in wall time and
 once in sim time (bag_replay publishes /clock too, 7 kHz, recorder use_sim_time). CPU share = recorder
-utime+stime (/proc/<pid>/stat) over the playback wall time, in % of one core. On the same playback
-bench/bare_subscriber.py subscribes and takes like the recorder and keeps nothing: the floor.
+utime+stime (/proc/<pid>/stat) over the playback wall time, in % of one core. The floor: on playbacks
+of their own, bench/bare_subscriber.py subscribes and takes like the recorder and keeps nothing.
 """
 from __future__ import annotations
 
@@ -65,51 +65,57 @@ def _resume(env: dict) -> None:
         rclpy.try_shutdown()
 
 
-def _run(seconds: float, sim_time: bool) -> Dict[str, Any]:
-    """One recording of the played knee topic set; returns counts, wall time and CPU seconds."""
-    from rehab_session.bench.analysis import streams, synthesise
+def _subscriber(tmp: Path, sim_time: bool, bare: bool, env: dict) -> subprocess.Popen:
+    """The measured process: session_recorder, or (``bare``) the floor, bench/bare_subscriber.py."""
+    from rehab_session.bench.analysis import streams
+    if bare:
+        played = [t for t, *_ in streams(with_command=True)] + (['/clock'] if sim_time else [])
+        return subprocess.Popen([sys.executable, '-m', 'rehab_session.bench.bare_subscriber', *played], env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    return subprocess.Popen([_exe('session_recorder'), '--ros-args', '-p', f'output_dir:={tmp / "rec"}',
+                             '-p', f'use_sim_time:={str(sim_time).lower()}',
+                             '-p', 'exclude_regex:=^/(rosout|parameter_events|diagnostics)$'],
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def _run(seconds: float, sim_time: bool, bare: bool = False) -> Dict[str, Any]:
+    """One playback of the knee topic set into the recorder (or the bare subscriber); returns counts,
+    wall time and CPU seconds."""
+    from rehab_session.bench.analysis import synthesise
     from rehab_session.core.bag_reader import BagReader
     tmp = Path(tempfile.mkdtemp(prefix='rehab_recbench_'))
     env = dict(os.environ, ROS_DOMAIN_ID=str(random.randint(100, 230)), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     procs: List[subprocess.Popen] = []
-    flag = str(sim_time).lower()
     try:
         n_src = synthesise(tmp / 'src', seconds)
-        rec = subprocess.Popen([_exe('session_recorder'), '--ros-args', '-p', f'output_dir:={tmp / "rec"}',
-                                '-p', f'use_sim_time:={flag}',
-                                '-p', 'exclude_regex:=^/(rosout|parameter_events|diagnostics)$'],
-                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        rec = _subscriber(tmp, sim_time, bare, env)
         procs.append(rec)
-        played = [t for t, *_ in streams(with_command=True)] + (['/clock'] if sim_time else [])
-        bare = subprocess.Popen([sys.executable, '-m', 'rehab_session.bench.bare_subscriber', *played], env=env,
-                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        procs.append(bare)
         time.sleep(2.0)
         play = subprocess.Popen([_exe('bag_replay'), '--ros-args', '-p', f'bag:={tmp / "src"}',
                                  '-p', 'exclude_regex:=^/diagnostics$', '-p', 'start_paused:=true',
-                                 '-p', f'publish_clock:={flag}'],
+                                 '-p', f'publish_clock:={str(sim_time).lower()}'],
                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         procs.append(play)
         time.sleep(3.0)   # discovery and matching before anything is sent
         subprocess.run(['ros2', 'service', 'call', '/bag_replay/resume', 'std_srvs/srv/Trigger'], env=env,
                        capture_output=True, timeout=30) if shutil.which('ros2') else _resume(env)
-        c0, w0, th0, b0 = _cpu_s(rec.pid), time.monotonic(), _threads_s(rec.pid), _cpu_s(bare.pid)
+        c0, w0, th0 = _cpu_s(rec.pid), time.monotonic(), _threads_s(rec.pid)
         line = ''
         while 'finished' not in line and play.poll() is None:
             line = play.stdout.readline() if play.stdout else ''
-        c1, w1, th1, b1 = _cpu_s(rec.pid), time.monotonic(), _threads_s(rec.pid), _cpu_s(bare.pid)
+        c1, w1, th1 = _cpu_s(rec.pid), time.monotonic(), _threads_s(rec.pid)
         time.sleep(2.0)  # retransmissions after a starved moment; stop() then takes what is queued
-        for p in (rec, bare):
-            p.send_signal(signal.SIGINT)
-        rec.wait(timeout=30)
-        bare_out = bare.communicate(timeout=30)[0]
+        rec.send_signal(signal.SIGINT)
+        out = rec.communicate(timeout=30)[0] or ''
         n_pub = n_src - int(seconds)  # diagnostics were not played
         n_pub += int(seconds * 1000) if sim_time else 0  # bag_replay: one /clock per 1 ms step
-        per_topic = Counter(m.topic for m in BagReader(tmp / 'rec').messages(decode=False))
-        short = {t: int(seconds * 1000) - n for t, n in per_topic.items() if n < int(seconds * 1000)}
-        return {'n_pub': n_pub, 'n_rec': sum(per_topic.values()), 'short': short, 'bare': b1 - b0,
-                'n_bare': int(bare_out.rsplit('taken ', 1)[1].split()[0]) if 'taken ' in bare_out else -1,
-                'size': sum(f.stat().st_size for f in (tmp / 'rec').glob('*.mcap')), 'wall': w1 - w0,
+        if bare:
+            n_rec, short, size = int(out.rsplit('taken ', 1)[1].split()[0]) if 'taken ' in out else -1, {}, 0
+        else:
+            per_topic = Counter(m.topic for m in BagReader(tmp / 'rec').messages(decode=False))
+            n_rec, size = sum(per_topic.values()), sum(f.stat().st_size for f in (tmp / 'rec').glob('*.mcap'))
+            short = {t: int(seconds * 1000) - n for t, n in per_topic.items() if n < int(seconds * 1000)}
+        return {'n_pub': n_pub, 'n_rec': n_rec, 'short': short, 'size': size, 'wall': w1 - w0,
                 'cpu': c1 - c0, 'dds': th1['dds'] - th0['dds'], 'python': th1['python'] - th0['python']}
     finally:
         for p in procs:
@@ -128,6 +134,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     from rehab_scenarios.bench.report import machine_line, write_section
     head = machine_line()
     r = [_run(args.seconds, False), _run(args.seconds, True)]
+    for x, floor in zip(r, [_run(args.seconds, False, bare=True), _run(args.seconds, True, bare=True)]):
+        x['bare'], x['n_bare'] = floor['cpu'] / floor['wall'] * x['wall'], floor['n_rec']  # CPU s over x's wall
 
     def row(name: str, fmt: Callable[[Dict[str, Any]], str], goal: str = '') -> str:
         return f'| {name} | {fmt(r[0])} | {fmt(r[1])} | {goal} |'
@@ -149,15 +157,16 @@ def main(argv: Optional[List[str]] = None) -> int:
         row('recorder CPU, % of one core', pct('cpu'), '< 10 %'),
         row('of which Fast DDS receive threads (`dds.*`)', pct('dds')),
         row('of which the Python thread (take_message, stamping, MCAP, executor)', pct('python')),
-        row('floor: bare subscriber on the same playback (same QoS, takes every message, keeps none)',
+        row('floor: bare subscriber, next playback (same QoS, takes every message, keeps none)',
             lambda x: f'{100 * x["bare"] / x["wall"]:.1f} % ({x["n_bare"]} taken)'),
         row('recorder / floor', lambda x: f'{x["cpu"] / x["bare"]:.2f}' if x['bare'] else 'n/a'),
         row('recorder minus floor (stamping, MCAP, zstd, files, executor)',
             lambda x: f'{100 * (x["cpu"] - x["bare"]) / x["wall"]:.1f} %'),
         '', 'The floor is what any rclpy subscriber pays for these messages: Fast DDS\'s shared-memory '
-        'receive thread (~10 us per message here) and `take_message` (~5 us), measured in the same run by '
-        'the bare subscriber; a C++ recorder (rosbag2) would still pay the receive thread. An idle rclpy '
-        'executor wake-up costs ~0.6 ms (an idle recorder: 1.4 % of a core at poll_period_s 0.1, 0.8 % at 0.2), '
+        'receive thread (~10 us per message here) and `take_message` (~5 us), measured in this run by the '
+        'bare subscriber on a playback of its own right after the recorder\'s; a C++ recorder (rosbag2) '
+        'would still pay the receive thread. An idle rclpy executor wake-up costs ~0.6 ms (an idle '
+        'recorder: 1.4 % of a core at poll_period_s 0.1, 0.8 % at 0.2), '
         'hence one 5 Hz timer (poll_period_s 0.2). '
         'In sim time the recorder reads /clock once: the '
         'recorded samples feed its receive-time map, and rclpy\'s own /clock subscription (one executor '

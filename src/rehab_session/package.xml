@@ -12,6 +12,8 @@
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>type_description_interfaces</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <!-- PyPI: mcap, mcap-ros2-support (no rosdep keys in Jazzy; pip install mcap mcap-ros2-support) -->
 

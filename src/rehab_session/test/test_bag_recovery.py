@@ -78,7 +78,28 @@ def test_recover_cli_and_one_line_errors(tmp_path):
             r = run_cli(module, tmp_path / folder)
             assert r.returncode == 1 and r.stdout == ''
             assert len(r.stderr.strip().splitlines()) == 1 and text in r.stderr, r.stderr
+    (tmp_path / 'file.txt').write_text('hello')
+    for module in ('rehab_session.cli.bag_info', 'rehab_session.cli.recover'):
+        for path, text in ((tmp_path / 'file.txt', 'is a file, not a bag folder'),
+                           (tmp_path / 'garbage' / 'bag_0.mcap', 'is an MCAP file, not a bag folder')):
+            r = run_cli(module, path)
+            assert r.returncode == 1 and r.stderr.count('\n') == 1 and text in r.stderr, r.stderr
     r = run_cli('rehab_session.cli.bag_info', tmp_path / 'garbage')
     assert r.returncode == 1 and 'not an MCAP file' in r.stderr and len(r.stderr.strip().splitlines()) == 1
     r = run_cli('rehab_session.cli.recover', tmp_path / 'garbage')
     assert r.returncode == 1 and 'nothing recoverable' in r.stderr
+
+
+def test_recover_rebuilds_damaged_metadata(tmp_path):
+    _, sent, _ = crashed_bag(tmp_path, 300, 100)
+    bag = tmp_path / 'live'                                   # the complete bag (closed writer)
+    (bag / 'metadata.yaml').write_text('rosbag2_bagfile_information: [unclosed\n  : :')
+    r = run_cli('rehab_session.cli.bag_info', bag)
+    assert r.returncode == 1 and 'not rosbag2 metadata' in r.stderr
+    r = run_cli('rehab_session.cli.recover', bag, '-o', tmp_path / 'fixed')
+    assert r.returncode == 0 and 'damaged: metadata.yaml' in r.stdout, r.stderr
+    out = tmp_path / 'fixed'
+    assert (out / 'metadata.yaml.bad').read_text().startswith('rosbag2_bagfile_information: [unclosed')
+    assert [m.data for m in BagReader(out).messages(decode=False)] == sent
+    with AnyReader([out]) as rd:
+        assert sum(1 for _ in rd.messages()) == len(sent)

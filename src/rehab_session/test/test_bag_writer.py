@@ -181,3 +181,41 @@ def test_recorder_core_buffer_overflow_counts_loss(tmp_path):
     assert core.stats()['messages_lost'] == 5 and core.drain() == 10
     w = core.stop()
     assert w.message_count == 10 and not core.recording
+
+
+def test_metadata_yaml_failing_midway_keeps_the_last_good_one_and_no_temp_file(tmp_path, monkeypatch):
+    from rehab_session.core import bag_metadata
+    bag_metadata.write_metadata(tmp_path, {'first': 1})
+
+    def full(*_a, **_k):
+        raise OSError(errno.ENOSPC, 'No space left on device')
+    monkeypatch.setattr(bag_metadata.yaml, 'dump', full)
+    with pytest.raises(OSError):
+        bag_metadata.write_metadata(tmp_path, {'second': 2})
+    assert not (tmp_path / 'metadata.yaml.tmp').exists()
+    assert yaml.safe_load((tmp_path / 'metadata.yaml').read_text()) == {'first': 1}
+
+
+def test_split_repeats_the_last_latched_message_of_every_publisher(tmp_path):
+    """Two nodes latch one topic (as with /tf_static): each new file starts with both nodes' last messages."""
+    bag = tmp_path / 'b'
+    core = RecorderCore()
+    tl = core.add_topic(spec('/tf_like', 'std_msgs/msg/String', latched=True))
+    tj = core.add_topic(spec('/joint_states', 'sensor_msgs/msg/JointState'))
+    core.start(bag, BagWriterConfig(split_max_bytes=6000, chunk_size_bytes=1500), {}, {})
+
+    def info(who, seq, t):
+        return {'received_timestamp': t, 'source_timestamp': t, 'publication_sequence_number': seq,
+                'publisher_gid': {'implementation_identifier': 'x', 'data': who}}
+    core.ingest(tl, [(serialize_message(String(data='a1')), info(b'A', 1, 1)),
+                     (serialize_message(String(data='b1')), info(b'B', 1, 2)),
+                     (serialize_message(String(data='a2')), info(b'A', 2, 3))], 0)
+    core.ingest(tj, [(js_bytes(i), info(b'C', i + 1, 10 + i)) for i in range(1500)], 0)
+    core.drain()
+    writer = core.stop()
+    files = sorted(bag.glob('*.mcap'), key=lambda f: int(f.stem.split('_')[1]))
+    assert len(files) >= 3 and len(writer.files) == len(files)
+    for f in files[1:]:
+        with open(f, 'rb') as fh:
+            latched = [m.data for _, c, m in make_reader(fh).iter_messages() if c.topic == '/tf_like']
+        assert sorted(latched) == sorted([serialize_message(String(data='b1')), serialize_message(String(data='a2'))])

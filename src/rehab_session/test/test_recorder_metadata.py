@@ -2,6 +2,8 @@
 
 The recorder runs with an AMENT_PREFIX_PATH that lacks rehab_msgs (its share/ .msg files are
 hidden) but a PYTHONPATH that still has the rehab_msgs Python module (raw subscriptions need it).
+/probe_osc's publisher serves its type sources (get_type_description): recorded with the full schema;
+/probe_silent's publisher does not (start_type_description_service false): recorded with an empty schema.
 """
 
 import os
@@ -14,11 +16,13 @@ import time
 
 import rclpy
 import rclpy.executors
+from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 
-from rehab_msgs.msg import OscillatorState
+from rehab_msgs.msg import KneeGroundTruth, OscillatorState
 from rehab_session.cli.analyze import main as analyze
 from rehab_session.core.bag_reader import BagReader
+from rehab_session.core.msgdefs import build_definition
 from rehab_session.core.provenance import git_info
 
 PKG = Path(__file__).resolve().parents[1]
@@ -41,12 +45,14 @@ def test_metadata_params_and_unknown_type(tmp_path, capsys):
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain)
     probe = rclpy.create_node('meta_probe', context=ctx)
-    silent = rclpy.create_node('silent_probe', context=ctx, start_parameter_services=False)
+    silent = rclpy.create_node('silent_probe', context=ctx, start_parameter_services=False,
+                               parameter_overrides=[Parameter('start_type_description_service', value=False)])
     rec = None
     try:
         probe.declare_parameter('gain_nm_per_rad', 3.5)
         probe.declare_parameter('joints', ['knee', f'hip{tag}'])
         pub = probe.create_publisher(OscillatorState, '/probe_osc', QoSProfile(depth=100))
+        pub_silent = silent.create_publisher(KneeGroundTruth, '/probe_silent', QoSProfile(depth=100))
         ex = rclpy.executors.SingleThreadedExecutor(context=ctx)
         ex.add_node(probe)
         ex.add_node(silent)
@@ -54,14 +60,16 @@ def test_metadata_params_and_unknown_type(tmp_path, capsys):
         while len(probe.get_node_names()) < 2 and time.monotonic() < deadline:  # own graph is up
             ex.spin_once(timeout_sec=0.05)
         rec = subprocess.Popen([sys.executable, '-m', 'rehab_session.nodes.session_recorder', '--ros-args',
-                                '-p', f'output_dir:={bag}', '-p', 'topic_regex:=^/probe_osc$',
+                                '-p', f'output_dir:={bag}', '-p', 'topic_regex:=^/probe_(osc|silent)$',
                                 '-p', 'use_sim_time:=false', '-p', 'parameter_timeout_s:=2.0'],
                                cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+        while min(pub.get_subscription_count(), pub_silent.get_subscription_count()) == 0 and \
+                time.monotonic() < deadline:  # both subscribed at once; the schemas may come later
             ex.spin_once(timeout_sec=0.05)
-        assert pub.get_subscription_count() > 0
+        assert pub.get_subscription_count() > 0 and pub_silent.get_subscription_count() > 0
         for i in range(50):
             pub.publish(OscillatorState(joint_name=f'knee{tag}', phase_rad=0.01 * i))
+            pub_silent.publish(KneeGroundTruth(human_torque_nm=0.01 * i))
             ex.spin_once(timeout_sec=0.01)
         end = time.monotonic() + 3.0  # > parameter_timeout_s: the silent node is reported
         while time.monotonic() < end:
@@ -69,7 +77,7 @@ def test_metadata_params_and_unknown_type(tmp_path, capsys):
         rec.send_signal(signal.SIGINT)
         log, _ = rec.communicate(timeout=30)
         assert rec.returncode == 0, log
-        assert 'no message definition' in log
+        assert '/probe_silent: no message definition' in log and '/probe_osc: no message' not in log, log
     finally:
         probe.destroy_node()
         silent.destroy_node()
@@ -85,14 +93,26 @@ def test_metadata_params_and_unknown_type(tmp_path, capsys):
     assert p['_status'] == 'ok' and p['gain_nm_per_rad'] == '3.5' and p['joints'] == f'["knee", "hip{tag}"]'
     assert meta['parameters:/silent_probe'] == {'_status': 'no answer within 2 s'}
     assert meta['parameters:/session_recorder']['_status'] == 'ok'
-    assert rd.topics() == {'/probe_osc': 'rehab_msgs/msg/OscillatorState'}
-    msgs = list(rd.messages(decode=False))
-    assert len(msgs) == 50
-    assert OscillatorState is not None and f'knee{tag}'.encode() in msgs[0].data  # bytes as published
+    assert rd.topics() == {'/probe_osc': 'rehab_msgs/msg/OscillatorState',
+                           '/probe_silent': 'rehab_msgs/msg/KneeGroundTruth'}
+    msgs = list(rd.messages(['/probe_osc'], decode=False))
+    assert len(msgs) == 50 and len(list(rd.messages(['/probe_silent'], decode=False))) == 50
+    assert f'knee{tag}'.encode() in msgs[0].data  # bytes as published
+    from mcap.reader import make_reader
+    with open(bag / 'bag_0.mcap', 'rb') as fh:
+        summary = make_reader(fh).get_summary()
+    schema_of = {c.topic: summary.schemas[c.schema_id].data.decode() for c in summary.channels.values()}
+    assert schema_of['/probe_osc'] == build_definition('rehab_msgs/msg/OscillatorState')  # the publisher's
+    assert schema_of['/probe_silent'] == ''
     from rosbags.highlevel import AnyReader
-    with AnyReader([bag]) as r:  # the empty schema does not stop a rosbags reader
-        assert [c.msgtype for c in r.connections] == ['rehab_msgs/msg/OscillatorState']
+    with AnyReader([bag]) as r:  # the empty schema does not stop a rosbags reader; the served one decodes
+        assert sorted(c.msgtype for c in r.connections) == ['rehab_msgs/msg/KneeGroundTruth',
+                                                            'rehab_msgs/msg/OscillatorState']
+        conn = next(c for c in r.connections if c.topic == '/probe_osc')
+        first = r.deserialize(next(raw for _, _, raw in r.messages(connections=[conn])), conn.msgtype)
+        assert first.joint_name == f'knee{tag}'
     code = analyze([str(bag), '--out', str(tmp_path / 'an'), '--quiet', '--no-plots'])
     assert code == 0
     err = capsys.readouterr().err
-    assert 'note: /probe_osc (rehab_msgs/msg/OscillatorState): no message definition' in err
+    assert 'note: /probe_silent (rehab_msgs/msg/KneeGroundTruth): no message definition' in err
+    assert 'note: /probe_osc' not in err

@@ -33,6 +33,7 @@ class TopicColumns:
     topic: str
     type: str
     log_time_ns: np.ndarray
+    publish_time_ns: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # -1: unknown
     columns: Dict[str, np.ndarray] = field(default_factory=dict)
     objects: List[Any] = field(default_factory=list)
     slow_messages: int = 0     # messages that needed a full decode
@@ -111,6 +112,7 @@ class ColumnReader:
         for topic, tc in out.items():
             cols = acc.get(topic, {})
             tc.log_time_ns = np.concatenate(cols.pop('\0t', [np.zeros(0, np.int64)])).astype(np.int64)
+            tc.publish_time_ns = np.concatenate(cols.pop('\0p', [np.zeros(0, np.int64)])).astype(np.int64)
             tc.columns = {k: np.concatenate(v) for k, v in cols.items()}
         return out
 
@@ -153,6 +155,7 @@ class ColumnReader:
             times, offs = pairs[order, 0].astype(np.int64), pairs[order, 1].astype(np.int64)
             a = acc.setdefault(ch.topic, {})
             a.setdefault('\0t', []).append(times)
+            a.setdefault('\0p', []).append(_values(buf, offs + 23, '<u8').astype(np.int64))  # publish_time
             rec_len = _values(buf, offs + 1, '<u8').astype(np.int64)
             data_start, data_len = offs + 31, rec_len - 22
             if out[ch.topic].first is None and len(data_start):
@@ -225,6 +228,7 @@ class ColumnReader:
                 out[topic].first = items[0][1]
             a = acc.setdefault(topic, {})
             a.setdefault('\0t', []).append(np.array([t for t, _ in items], dtype=np.int64))
+            a.setdefault('\0p', []).append(np.full(len(items), -1, dtype=np.int64))
             out[topic].slow_messages += len(items)
             if topic in objects:
                 out[topic].objects.extend(o for _, o in items)

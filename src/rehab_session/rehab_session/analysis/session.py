@@ -3,10 +3,9 @@
 Pure numpy over :mod:`rehab_session.analysis.columns` (no ROS running). The knee_assist metrics
 and main figure are the scenario package's own (rehab_scenarios.knee_metrics / knee_plots),
 fed from the columnar reader instead of per-message decoding. Definitions (our choice, the
-seeds are silent on them): a topic's rate is (count - 1) / (last - first receive time); a gap is
-an interval between consecutive receive times longer than ``GAP_FACTOR`` times the topic's
-median interval; a gait cycle starts where the oscillator phase (report eq. (2.1) phi) wraps
-from near 2*pi to near 0.
+seeds are silent on them): a topic's rate is (count - 1) / (last - first receive time); gaps on
+receive time and on header.stamp as :mod:`rehab_session.analysis.stats` defines them; a gait
+cycle starts where the oscillator phase (report eq. (2.1) phi) wraps from near 2*pi to near 0.
 """
 from __future__ import annotations
 
@@ -14,16 +13,35 @@ import dataclasses
 import math
 from pathlib import Path
 import re
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
 
-from rehab_session.analysis.columns import ColumnReader, Progress, TopicColumns
+from rehab_session.analysis.columns import ColumnReader, TopicColumns
+from rehab_session.analysis.progress import PhaseProgress, Progress, no_progress
+from rehab_session.analysis.stats import (  # noqa: F401
+    GAP_FACTOR,
+    GAP_NOTE,
+    command_publish_latency_ms,
+    latency_percentiles,
+    stamps_ns,
+    topic_stats,
+)
 
-GAP_FACTOR = 5.0
 MAX_PLOT_POINTS = 20000
 KNEE_TOPICS = ('/joint_states', '/knee/interaction_force', '/sim/knee/ground_truth',
                '/oscillator/state', '/knee_assistance/terms')
+METRIC_SOURCES = {
+    'deadline_misses, real_time_factor, command_latency_median_ms, command_latency_p99_ms':
+        "the simulator's (/knee_sim) last /diagnostics status in the bag, as metrics.json takes them "
+        '(latency: wall time from publishing a state to the simulator receiving its command)',
+    'command_publish_latency_median_ms, command_publish_latency_p99_ms':
+        'recomputed from the bag: MCAP publish_time (DDS source timestamp, wall clock) of the first '
+        '/knee/command with a state\'s header.stamp minus that of the /joint_states it answers; excludes '
+        'the command\'s delivery to the simulator, so a little below command_latency_*; null if the bag '
+        'has no source timestamps',
+    'other keys': 'recomputed from the bag by rehab_scenarios.knee_metrics (header.stamp time series)',
+}
 KNEE_FIELDS = {
     '/knee/interaction_force': ['header.stamp.sec', 'header.stamp.nanosec', 'wrench.force.x'],
     '/sim/knee/ground_truth': ['header.stamp.sec', 'header.stamp.nanosec', 'human_torque_nm',
@@ -41,28 +59,6 @@ def stamps_s(tc: TopicColumns) -> np.ndarray:
     if 'header.stamp.sec' not in c:
         return np.full(len(tc.log_time_ns), np.nan)
     return c['header.stamp.sec'] + c['header.stamp.nanosec'] * 1e-9
-
-
-def topic_stats(t_ns: np.ndarray, t0_ns: int) -> Dict[str, Any]:
-    """Count, rate (Hz), median interval and gaps of one topic's receive times (ns)."""
-    n = len(t_ns)
-    out: Dict[str, Any] = {'count': int(n), 'rate_hz': None, 'median_interval_s': None,
-                           'gaps': 0, 'max_gap_s': None, 'largest_gaps': []}
-    if n < 2:
-        return out
-    t = np.sort(t_ns)
-    dt = np.diff(t) * 1e-9
-    span = (t[-1] - t[0]) * 1e-9
-    med = float(np.median(dt))
-    out.update(rate_hz=(n - 1) / span if span > 0 else None, median_interval_s=med,
-               max_gap_s=float(dt.max()))
-    if med > 0:
-        big = np.flatnonzero(dt > GAP_FACTOR * med)
-        out['gaps'] = int(len(big))
-        top = big[np.argsort(dt[big])[::-1][:5]]
-        out['largest_gaps'] = [{'start_s': float((t[i] - t0_ns) * 1e-9), 'length_s': float(dt[i])}
-                               for i in sorted(top)]
-    return out
 
 
 def gait_cycles(t_s: np.ndarray, phase_rad: np.ndarray) -> np.ndarray:
@@ -86,8 +82,8 @@ def cycle_table(t_s: np.ndarray, cycle: np.ndarray) -> List[Dict[str, float]]:
 class SessionAnalysis:
     """Everything `scripts/analyze` computes for one bag folder."""
 
-    def __init__(self, bag_dir: Path, progress: Optional[Progress] = None) -> None:
-        """Open the bag (BagError on bad input) and read receive times of every topic."""
+    def __init__(self, bag_dir: Path, progress: Optional[PhaseProgress] = None) -> None:
+        """Open the bag (BagError on bad input); ``progress`` reports reading, plots and CSV export."""
         self.reader = ColumnReader(Path(bag_dir))
         self.types = self.reader.bag.topics()
         self.progress = progress
@@ -100,7 +96,7 @@ class SessionAnalysis:
         fields.update({t: f for t, f in KNEE_FIELDS.items() if t in self.types and t not in extra_topics})
         fields.pop('/diagnostics', None)
         objs = ['/diagnostics'] if '/diagnostics' in self.types else []
-        self.data = self.reader.read(fields, objs, self.progress)
+        self.data = self.reader.read(fields, objs, self._phase('reading'))
         for topic, tc in sorted(self.data.items()):
             if tc.note:
                 self.notes.append(f'{topic} ({tc.type}): {tc.note}; skipped by analysis')
@@ -112,7 +108,7 @@ class SessionAnalysis:
         t1 = int(max(t.max() for t in times)) if times else 0
         topics = {}
         for topic, tc in sorted(self.data.items()):
-            s = topic_stats(tc.log_time_ns, t0)
+            s = topic_stats(tc.log_time_ns, t0, stamps_ns(tc))
             s['type'] = tc.type
             s['slow_decoded'] = tc.slow_messages
             topics[topic] = s
@@ -123,16 +119,22 @@ class SessionAnalysis:
             pass
         out: Dict[str, Any] = {'bag': str(self.reader.bag.bag_dir), 'duration_s': (t1 - t0) * 1e-9,
                                'start_time_ns': t0, 'message_count': int(sum(len(t) for t in times)),
-                               'topics': topics, 'session': meta.get('rehab_session', {}),
+                               'topics': topics, 'gap_definitions': dict(GAP_NOTE),
+                               'session': meta.get('rehab_session', {}),
                                'notes': list(self.notes)}
         if all(t in self.data for t in ('/joint_states',)):
             try:
                 from rehab_scenarios.knee_metrics import knee_metrics
-                out['knee_assist_metrics'] = {**knee_metrics(self.knee_series()), **self.sim_diagnostics()}
+                out['knee_assist_metrics'] = {**knee_metrics(self.knee_series()), **self.sim_diagnostics(),
+                                              **self.command_publish_latency()}
+                out['knee_assist_metric_sources'] = dict(METRIC_SOURCES)
             except (ValueError, KeyError) as exc:
                 self.notes.append(f'knee_assist metrics not computed: {exc}')
                 out['notes'] = list(self.notes)
         return out
+
+    def _phase(self, label: str) -> Progress:
+        return self.progress.phase(label) if self.progress is not None else no_progress
 
     def knee_series(self, joint: str = 'knee') -> Any:
         """KneeSeries (rehab_scenarios.knee_metrics) of the session, as knee_bag.read_knee_series builds it."""
@@ -196,25 +198,37 @@ class SessionAnalysis:
                         pass
         return out
 
+    def command_publish_latency(self, state: str = '/joint_states', cmd: str = '/knee/command') -> Dict[str, Any]:
+        """command_publish_latency_{median,p99}_ms: state published -> its command published (MCAP publish_time)."""
+        p = latency_percentiles(command_publish_latency_ms(self.data.get(state), self.data.get(cmd)))
+        return {'command_publish_latency_median_ms': p['median_ms'], 'command_publish_latency_p99_ms': p['p99_ms']}
+
     def sim_diagnostics(self) -> Dict[str, Any]:
-        """deadline_misses and real_time_factor of the simulator's last status, as report.py reports them."""
+        """deadline_misses, real_time_factor, command latency of the simulator's last status (as report.py)."""
         last: Dict[str, str] = {}
         tc = self.data.get('/diagnostics')
         for msg in (tc.objects if tc else []):
             for status in (msg.status if msg is not None else []):
                 if status.name == '/knee_sim':
                     last = {kv.key: kv.value for kv in status.values}
+        def num(key: str) -> Optional[float]:
+            return float(last[key]) if key in last else None
         return {'deadline_misses': int(last['deadline_misses']) if 'deadline_misses' in last else None,
-                'real_time_factor': float(last['real_time_factor']) if 'real_time_factor' in last else None}
+                'real_time_factor': num('real_time_factor'), 'command_latency_median_ms': num('latency_median_ms'),
+                'command_latency_p99_ms': num('latency_p99_ms')}
 
     def plots(self, out_dir: Path) -> List[Path]:
         """knee_assist.png (rehab_scenarios.knee_plots) and deadline_misses.png; decimated for drawing."""
         out_dir.mkdir(parents=True, exist_ok=True)
-        paths = []
+        paths: List[Path] = []
+        show, total = self._phase('plots'), 1 + ('/joint_states' in self.data)
+        show(0, total)
         if '/joint_states' in self.data:
             from rehab_scenarios.knee_plots import plot_knee_session
             paths.append(plot_knee_session(decimate_series(self.knee_series()), out_dir))
+            show(1, total)
         paths.append(plot_diagnostics(self.diagnostics_series(), out_dir / 'deadline_misses.png'))
+        show(total, total)
         return paths
 
     def export_csv(self, topics: Sequence[str], out_dir: Path) -> List[Path]:
@@ -223,7 +237,9 @@ class SessionAnalysis:
         osc = self.data.get('/oscillator/state')
         phase_t = stamps_s(osc) if osc is not None and 'phase_rad' in osc.columns else None
         paths = []
-        for topic in topics:
+        show = self._phase('csv')
+        for i, topic in enumerate(topics):
+            show(i, len(topics))
             tc = self.data.get(topic)
             if tc is None:
                 self.notes.append(f'{topic}: not in the bag; no CSV written')
@@ -242,6 +258,7 @@ class SessionAnalysis:
             p = out_dir / 'gait_cycles.csv'
             write_csv(p, {k: np.array([r[k] for r in rows]) for k in ('cycle', 'start_s', 'end_s', 'duration_s')})
             paths.append(p)
+        show(len(topics), len(topics))
         return paths
 
 
@@ -313,15 +330,3 @@ def plot_diagnostics(series: Dict[str, Dict[str, List[float]]], path: Path) -> P
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
-
-
-def text_progress(stream: Any, label: str = 'reading') -> Callable[[int, int], None]:
-    """A one-line progress bar on ``stream`` (e.g. sys.stderr)."""
-    def show(done: int, total: int) -> None:
-        frac = done / total if total else 1.0
-        bar = '#' * int(30 * frac)
-        stream.write(f'\r{label} [{bar:<30s}] {100 * frac:5.1f} %')
-        if done >= total:
-            stream.write('\n')
-        stream.flush()
-    return show

@@ -1,8 +1,9 @@
 """`scripts/analyze BAG [--out DIR] [--csv TOPIC]... [--no-plots]`: offline analysis of a session.
 
-Writes DIR/summary.json (duration, per-topic counts, rates and gaps, knee_assist metrics),
-DIR/plots/*.png and, with --csv, DIR/csv/<topic>.csv (+ gait_cycles.csv). No ROS needs to run.
-A missing, truncated or foreign bag folder gives one error line and exit code 1.
+Writes DIR/summary.json (duration, per-topic counts, rates, log-time and header-stamp gaps,
+knee_assist metrics), DIR/plots/*.png and, with --csv, DIR/csv/<topic>.csv (+ gait_cycles.csv).
+No ROS needs to run. A missing, truncated or foreign bag folder, or a file, gives one error line
+and exit code 1. Keys and exit codes: docs/interfaces.md, "Command-line tools".
 """
 from __future__ import annotations
 
@@ -24,18 +25,20 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     p.add_argument('--csv', action='append', default=[], metavar='TOPIC',
                    help='export this topic to CSV (repeatable; "all" = every fixed-field topic)')
     p.add_argument('--no-plots', action='store_true', help='skip the PNG plots')
-    p.add_argument('--quiet', action='store_true', help='no progress bar')
+    p.add_argument('--quiet', action='store_true',
+                   help='no progress output (default: a bar on a terminal, else one line per phase)')
     return p.parse_args(argv)
 
 
 def main(argv: Optional[List[str]] = None) -> int:
     """Run the analysis; returns the exit code."""
     args = parse_args(argv)
-    from rehab_session.analysis.session import SessionAnalysis, text_progress
+    from rehab_session.analysis.progress import PhaseProgress
+    from rehab_session.analysis.session import SessionAnalysis
     out = (args.out or args.bag.resolve().parent / 'analysis').resolve()
     t_start = time.monotonic()
     try:
-        an = SessionAnalysis(args.bag, None if args.quiet else text_progress(sys.stderr))
+        an = SessionAnalysis(args.bag, None if args.quiet else PhaseProgress(sys.stderr))
         csv_topics = [t for t in args.csv if t != 'all']
         if 'all' in args.csv:
             csv_topics = sorted(t for t in an.types if t != '/diagnostics')

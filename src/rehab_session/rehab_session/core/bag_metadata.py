@@ -135,8 +135,12 @@ def rosbag2_record(document: Mapping[str, Any]) -> Dict[str, str]:
 def write_metadata(bag_dir: Path, document: Mapping[str, Any]) -> None:
     """Write ``metadata.yaml`` atomically (temp file + rename) into ``bag_dir`` (same YAML as safe_dump)."""
     tmp = Path(bag_dir) / 'metadata.yaml.tmp'
-    with open(tmp, 'w', encoding='utf-8') as fh:
-        yaml.dump(dict(document), fh, Dumper=_DUMPER, default_flow_style=False, sort_keys=False)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, Path(bag_dir) / 'metadata.yaml')
+    try:
+        with open(tmp, 'w', encoding='utf-8') as fh:
+            yaml.dump(dict(document), fh, Dumper=_DUMPER, default_flow_style=False, sort_keys=False)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, Path(bag_dir) / 'metadata.yaml')
+    except OSError:  # e.g. disk full: leave the last good metadata.yaml, no half-written temp file
+        tmp.unlink(missing_ok=True)
+        raise

@@ -47,6 +47,10 @@ def bag_files(bag_dir: Path) -> List[Path]:
         BagError: folder missing or without MCAP files.
     """
     bag_dir = Path(bag_dir)
+    if bag_dir.is_file() and bag_dir.suffix == '.mcap':
+        raise BagError(f'{bag_dir} is an MCAP file, not a bag folder (give its folder {bag_dir.parent})')
+    if bag_dir.exists() and not bag_dir.is_dir():
+        raise BagError(f'{bag_dir} is a file, not a bag folder (give the folder that holds metadata.yaml)')
     if not bag_dir.is_dir():
         raise BagError(f'bag folder not found: {bag_dir}')
     meta = bag_dir / 'metadata.yaml'

@@ -10,8 +10,9 @@ Payloads are stored byte-for-byte as received. The seeds say nothing about loggi
   metadata.yaml, so a SIGKILL loses at most the data since the last checkpoint
   (the recovery tool restores every complete chunk).
 - Split by size is checked at chunk boundaries (files exceed the limit by < one chunk);
-  split by duration uses message log times. The last message of each transient-local
-  topic is repeated, with its original timestamps, at the start of every new file
+  split by duration uses message log times. The last message of each publisher of a
+  transient-local topic (as a late subscriber would get it: several nodes may latch one topic,
+  e.g. /tf_static) is repeated, with its original timestamps, at the start of every new file
   (counted again in metadata.yaml).
 - Any OSError while writing (ENOSPC, EIO) stops the bag: the file is cut back to the
   last complete record and sealed with DataEnd + a summary-less Footer (valid MCAP; if even
@@ -107,7 +108,7 @@ class BagWriter:
         self._latching: List[bool] = []
         self.topic_stats: List[TopicStats] = []
         self.files: List[FileStats] = []
-        self._latched: Dict[int, Tuple[int, int, bytes]] = {}
+        self._latched: Dict[Tuple[int, bytes], Tuple[int, int, bytes]] = {}  # (topic, publisher) -> last
         self._channels: Dict[int, int] = {}
         self._schemas: Dict[str, int] = {}
         self._closed_bytes = 0
@@ -148,7 +149,7 @@ class BagWriter:
             self._guard(self._writer.add_metadata, name, self._records[name])
 
     def write(self, topic_id: int, data: bytes, log_time_ns: int,
-              publish_time_ns: Optional[int] = None) -> bool:
+              publish_time_ns: Optional[int] = None, publisher: bytes = b'') -> bool:
         """Append one serialized message; returns False (and counts a drop) once the bag failed.
 
         Args:
@@ -156,15 +157,17 @@ class BagWriter:
             data: CDR bytes exactly as received.
             log_time_ns: receive time on the recording clock, ns.
             publish_time_ns: publish time, ns (default ``log_time_ns``).
+            publisher: the publisher's GID (its last message of a transient-local topic is repeated).
         """
         if self._writer is None:
             self.dropped += 1
             return False
         pub = log_time_ns if publish_time_ns is None else publish_time_ns
-        return self._guard(self._write, topic_id, data, log_time_ns, pub)
+        return self._guard(self._write, topic_id, data, log_time_ns, pub, publisher)
 
-    def write_batch(self, items: Sequence[Tuple[int, int, bytes, Optional[int]]]) -> int:
-        """Write ``(topic_id, log_time_ns, data, publish_time_ns or None)`` items; returns the number written."""
+    def write_batch(self, items: Sequence[Tuple[int, int, bytes, Optional[int], bytes]]) -> int:
+        """Write ``(topic_id, log_time_ns, data, publish_time_ns or None, publisher GID)`` items; returns the
+        number written."""
         if self._writer is None:
             self.dropped += len(items)
             return 0
@@ -173,8 +176,8 @@ class BagWriter:
         def run() -> None:
             nonlocal done
             write = self._write
-            for tid, t_ns, data, pub_ns in items:
-                write(tid, data, t_ns, t_ns if pub_ns is None else pub_ns)
+            for tid, t_ns, data, pub_ns, who in items:
+                write(tid, data, t_ns, t_ns if pub_ns is None else pub_ns, who)
                 done += 1
         if not self._guard(run):
             self.dropped += len(items) - done - 1  # the failing message itself is counted by _fail
@@ -258,8 +261,8 @@ class BagWriter:
         self._file_counts = [0] * len(self.topics)  # messages per topic in this file
         self._file_t0_ns: Optional[int] = None  # first fresh (not repeated) log time, ns
         self._repeating = True
-        for tid, (t_ns, pub, data) in sorted(self._latched.items(), key=lambda kv: kv[1][0]):
-            self._write(tid, data, t_ns, pub)
+        for (tid, who), (t_ns, pub, data) in sorted(self._latched.items(), key=lambda kv: kv[1][0]):
+            self._write(tid, data, t_ns, pub, who)
         self._repeating = False
 
     def _register(self, tid: int) -> None:
@@ -272,7 +275,7 @@ class BagWriter:
         self._channels[tid] = self._writer.register_channel(
             spec.name, 'cdr', self._schemas[spec.type], meta)
 
-    def _write(self, tid: int, data: bytes, t_ns: int, pub: int) -> None:
+    def _write(self, tid: int, data: bytes, t_ns: int, pub: int, who: bytes = b'') -> None:
         cfg, cur, t0 = self.config, self.files[-1], self._file_t0_ns
         if not self._repeating:
             if t0 is None:
@@ -284,7 +287,7 @@ class BagWriter:
                 self._file_t0_ns = t_ns
         self._writer.add_message(self._channels[tid], t_ns, data, pub)  # type: ignore[union-attr]
         if self._latching[tid]:
-            self._latched[tid] = (t_ns, pub, data)
+            self._latched[(tid, who)] = (t_ns, pub, data)
         if cur.message_count == 0:
             cur.start_ns = cur.end_ns = t_ns
         elif t_ns > cur.end_ns:

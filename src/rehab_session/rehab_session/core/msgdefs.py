@@ -3,7 +3,8 @@
 The root ``.msg`` text comes first; each nested type follows once (deduplicated, in
 order of first use, depth first) after a line of 80 ``=`` and a line ``MSG: pkg/Type``.
 This is the format rosbag2's LocalMessageDefinitionSource writes into MCAP schemas.
-Pure: reads ``<prefix>/share/<pkg>/msg/<Type>.msg`` for each prefix, nothing else.
+Pure: reads ``<prefix>/share/<pkg>/msg/<Type>.msg`` for each prefix (build_definition), or takes the
+``.msg`` texts a publisher serves (definition_from_sources).
 The seeds are silent on storage; the format follows rosbag2 (our choice).
 """
 
@@ -12,7 +13,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 import re
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 SEPARATOR = '=' * 80
 PRIMITIVES = frozenset({
@@ -106,13 +107,42 @@ def build_definition(type_name: str, prefixes: Optional[Sequence[Path]] = None) 
         Root definition followed by separator-delimited ``MSG: pkg/Type`` blocks.
     """
     search = list(prefixes) if prefixes is not None else default_prefixes()
+
+    def from_file(full: str) -> str:
+        p, n = split_type(full)
+        return find_msg_file(p, n, search).read_text(encoding='utf-8')
+    return compose_definition(type_name, from_file)
+
+
+def has_definition(type_name: str, prefixes: Optional[Sequence[Path]] = None) -> bool:
+    """True when :func:`build_definition` finds ``type_name`` and every type it nests."""
+    try:
+        build_definition(type_name, prefixes)
+    except MsgDefError:
+        return False
+    return True
+
+
+def definition_from_sources(type_name: str, sources: Mapping[str, str]) -> str:
+    """The ros2msg schema text of ``type_name`` from ``.msg`` texts by type name (e.g. the ``type_sources``
+    a publisher's ``~/get_type_description`` service returns); raises MsgDefError for a missing one."""
+    by_name = {'/'.join(split_type(k)): v for k, v in sources.items()}
+
+    def lookup(full: str) -> str:
+        if full not in by_name:
+            raise MsgDefError(f'{full}: no .msg source among {sorted(by_name)}')
+        return by_name[full]
+    return compose_definition(type_name, lookup)
+
+
+def compose_definition(type_name: str, text_of: Callable[[str], str]) -> str:
+    """Root ``.msg`` text of ``type_name`` then each nested type once (``text_of('pkg/Type')`` gives a text)."""
     pkg, name = split_type(type_name)
     cache: Dict[str, str] = {}
 
     def load(full: str) -> str:
         if full not in cache:
-            p, n = split_type(full)
-            cache[full] = find_msg_file(p, n, search).read_text(encoding='utf-8')
+            cache[full] = text_of(full)
         return cache[full]
 
     root = load(f'{pkg}/{name}')

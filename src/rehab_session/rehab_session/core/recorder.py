@@ -175,7 +175,7 @@ class RecorderCore:
         self.specs: List[TopicSpec] = []
         self.received: List[int] = []
         self.lost_buffer = 0
-        self._buf: List[Tuple[int, int, bytes, Optional[int]]] = []
+        self._buf: List[Tuple[int, int, bytes, Optional[int], bytes]] = []  # (tid, log, CDR, publish, publisher)
         self.writer: Optional[BagWriter] = None
 
     @property
@@ -233,14 +233,15 @@ class RecorderCore:
             recv = info.get('received_timestamp') or 0
             t = (lookup(recv) if lookup else recv) or now_ns
             gid, seq = info.get('publisher_gid'), info.get('publication_sequence_number')
+            who = gid['data'] if gid else b''
             if seq:  # gaps per publisher (SeqTracker rule, inlined: this loop runs per message)
-                key = (tid, gid['data'] if gid else None)
+                key = (tid, who)
                 prev = last.get(key)
                 last[key] = seq
                 if prev is not None and seq > prev + 1:
                     lost += seq - prev - 1
             if kept < room:
-                buf.append((tid, t, data, info.get('source_timestamp') or t))
+                buf.append((tid, t, data, info.get('source_timestamp') or t, who))
                 kept += 1
             elif room >= 0:
                 self.lost_buffer += 1
@@ -264,14 +265,14 @@ class RecorderCore:
         """Forget /clock points no later message needs (call after each poll's ingests)."""
         self.clock_map.trim()
 
-    def push(self, tid: int, t_ns: int, data: bytes, pub_ns: Optional[int] = None) -> None:
-        """Buffer one received message (receive time ``t_ns``, publish time ``pub_ns``, ns; O(1))."""
+    def push(self, tid: int, t_ns: int, data: bytes, pub_ns: Optional[int] = None, publisher: bytes = b'') -> None:
+        """Buffer one received message (receive time ``t_ns``, publish time ``pub_ns``, ns; publisher GID; O(1))."""
         if self.writer is None:
             return
         if len(self._buf) >= self.max_buffered:
             self.lost_buffer += 1
             return
-        self._buf.append((tid, t_ns, data, pub_ns))
+        self._buf.append((tid, t_ns, data, pub_ns, publisher))
         self.received[tid] += 1
 
     def drain(self) -> int:

@@ -4,7 +4,8 @@ Each file is streamed with mcap's non-seeking reader (chunks emitted whole, so a
 is kept only if it decompresses completely); reading stops at the first truncated or
 corrupt record. Schemas, channels, messages and metadata records found before that are
 rewritten into a new complete MCAP (summary, indexes, statistics); complete files are
-copied unchanged. ``metadata.yaml`` is regenerated from what was recovered.
+copied unchanged. ``metadata.yaml`` is regenerated from what was recovered; a damaged one
+(unparsable) is ignored, its files taken from ``*.mcap``, and copied as ``metadata.yaml.bad``.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
 
 from .bag_metadata import FileStats, TopicStats, build_metadata, load_qos, write_metadata
-from .bag_reader import BagError, BagReader, bag_files, check_file
+from .bag_reader import BagError, BagReader, _file_index, bag_files, check_file
 
 
 @dataclass
@@ -92,11 +93,14 @@ def recover_bag(bag_dir: Path, out_dir: Path) -> RecoveryReport:
         BagError: input missing / not a bag, or output exists.
     """
     bag_dir, out_dir = Path(bag_dir), Path(out_dir)
-    files = bag_files(bag_dir)
+    files, bad_meta = _input_files(bag_dir)
     if out_dir.exists():
         raise BagError(f'output folder exists: {out_dir}')
     out_dir.mkdir(parents=True)
     report = RecoveryReport(out_dir)
+    if bad_meta:
+        shutil.copy2(bag_dir / 'metadata.yaml', out_dir / 'metadata.yaml.bad')
+        report.damaged.append('metadata.yaml')
     for f in files:
         with open(f, 'rb') as fh:
             if fh.read(8) != b'\x89MCAP0\r\n':
@@ -119,6 +123,17 @@ def recover_bag(bag_dir: Path, out_dir: Path) -> RecoveryReport:
         raise BagError(f'nothing recoverable in {bag_dir}')
     _write_recovered_metadata(bag_dir, report)
     return report
+
+
+def _input_files(bag_dir: Path) -> tuple:
+    """(MCAP files of the bag, whether its metadata.yaml is damaged and was bypassed)."""
+    try:
+        return bag_files(bag_dir), False
+    except BagError:
+        mcaps = sorted(bag_dir.glob('*.mcap'), key=_file_index) if bag_dir.is_dir() else []
+        if not (bag_dir / 'metadata.yaml').is_file() or not mcaps:
+            raise
+        return mcaps, True
 
 
 def _write_recovered_metadata(bag_dir: Path, report: RecoveryReport) -> None:

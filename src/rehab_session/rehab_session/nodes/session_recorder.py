@@ -3,8 +3,11 @@
 Subscriptions live on a never-spun node ``<name>_io``; a wall-clock timer (``poll_period_s``) takes every
 queued message with ``take_message`` (no executor round trip per message) and hands it to the core:
 stamping/loss/buffering core/recorder.py + receive_time.py, files core/bag_writer.py + mcap_chunks.py,
-empty-schema recording of types without a ``.msg`` core.recorder.make_topic_spec (a type without a
-Python module has no type support and is skipped with a warning), node parameters param_snapshot.py.
+a type without an installed ``.msg`` gets its schema from the publisher's ``get_type_description``
+service (type_sources.py; its subscription queues meanwhile; empty schema if none comes within
+``type_source_timeout_s``, core.recorder.make_topic_spec), a type without a
+Python module has no type support here and is skipped (warning, ``not_recorded`` in /diagnostics),
+node parameters param_snapshot.py.
 Sim time: one /clock reader feeds the receive-time map, the recording one (or, when /clock is not
 recorded, its own); each poll takes it last and ingests it first, so every /clock received before a
 taken sample stamps it. rclpy's TimeSource gets no /clock subscription (create_subscription below):
@@ -17,7 +20,7 @@ from __future__ import annotations
 
 import datetime
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Set, Tuple
+from typing import Any, Callable, Dict, List, Optional, Set, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
@@ -26,9 +29,10 @@ from rclpy.node import Node
 from rehab_common.ros.params import ParameterTable, ParamSpec
 from rehab_session import ros_util as ru
 from rehab_session.core import recorder as rc
-from rehab_session.core.msgdefs import MsgDefError
+from rehab_session.core.msgdefs import build_definition, definition_from_sources, has_definition
 from rehab_session.core.provenance import git_info
 from rehab_session.param_snapshot import ParamSnapshot
+from rehab_session.type_sources import TypeSourceQuery
 
 PARAMETERS = [
     ParamSpec('output_dir', '', 'bag folder of the next session (must not exist or be empty); '
@@ -50,6 +54,8 @@ PARAMETERS = [
     ParamSpec('record_node_parameters', True, 'at start, write every node\'s parameters into MCAP metadata '
               'records "parameters:<node>"'),
     ParamSpec('parameter_timeout_s', 2.0, 'how long a node may take to answer list/get_parameters [s]', 0.1, 60.0),
+    ParamSpec('type_source_timeout_s', 5.0, 'how long a publisher may take to serve the .msg texts of a type not '
+              'installed here [s] (its messages queue meanwhile: keep below queue_depth / rate)', 0.1, 60.0),
     ParamSpec('queue_depth', 5000, 'subscription keep-last depth [messages]: must exceed the topic rate '
               'times the longest starvation of this process (5000 = 5 s at 1 kHz)', 1, 100000, read_only=True),
 ]
@@ -68,6 +74,7 @@ class SessionRecorder(Node):
         self._subs: Dict[str, Tuple[int, Any]] = {}  # topic -> (topic id, raw subscription)
         self._polled: List[Tuple[int, Any]] = []  # self._subs but the sim-time /clock reader
         self._skipped: Set[str] = set()
+        self._asking: Dict[str, Tuple[TypeSourceQuery, Any, List[Any]]] = {}  # topic -> (query, sub, publishers)
         self._snapshot: Optional[ParamSnapshot] = None
         self.io = Node(self.get_name() + '_io', namespace=self.get_namespace(), context=self.context,
                        start_parameter_services=False, enable_rosout=False, use_global_arguments=False)
@@ -118,6 +125,8 @@ class SessionRecorder(Node):
 
     def stop(self) -> Tuple[bool, str]:
         """Take what is still queued, close the bag; returns (success, message)."""
+        for topic in list(self._asking):  # still unanswered: record what is queued, with an empty schema
+            self._resolve(topic, self._asking[topic][0].cancel('no answer before stop'))
         if self.core.recording:
             self._poll()
         if self._snapshot is not None:
@@ -137,22 +146,45 @@ class SessionRecorder(Node):
         if self._snapshot is not None:
             self._snapshot.poll(self._wall.now().nanoseconds)
         for topic, types in self.get_topic_names_and_types():
-            if topic not in self._subs and topic not in self._skipped and self.filter.accepts(topic):
+            if topic not in self._subs and topic not in self._skipped and topic not in self._asking \
+                    and self.filter.accepts(topic):
                 pubs = self.get_publishers_info_by_topic(topic)
                 if pubs:
                     self._subscribe(topic, types[0], pubs)
+        for topic, (query, _, _) in list(self._asking.items()):
+            sources = query.poll(self._wall.now().nanoseconds)
+            if sources is not None:
+                self._resolve(topic, sources)
+
+    def _resolve(self, topic: str, sources: Dict[str, str]) -> None:
+        """Record a topic whose publisher was asked for its .msg texts (``{}``: none, empty schema)."""
+        query, sub, pubs = self._asking.pop(topic)
+        if query.why:
+            self.get_logger().info(f'{topic}: its publisher gave no type sources ({query.why})')
+        self._add(topic, pubs, sub, lambda t: definition_from_sources(t, sources))
 
     def _subscribe(self, topic: str, type_name: str, pubs: List[Any]) -> None:
+        """Subscribe now; without a local .msg ask the publisher first (the queue keeps what arrives meanwhile)."""
         try:
-            spec, reliable = rc.make_topic_spec(topic, type_name, ru.publisher_flags(pubs), self.get_logger().warning)
             msg_cls = ru.get_message_class(type_name)
-        except (MsgDefError, ValueError, ImportError) as exc:
+        except (ValueError, ImportError) as exc:
             self._skipped.add(topic)
             self.get_logger().warning(f'not recording {topic}: {exc}')
             return
-        qos = ru.recording_qos(reliable, spec.transient_local, self.params['queue_depth'])
-        self._subs[topic] = (self.core.add_topic(spec),
-                             self.io.create_subscription(msg_cls, topic, lambda m: None, qos, raw=True))
+        reliable, latched = rc.choose_qos([(f[0], f[1]) for f in ru.publisher_flags(pubs)])
+        sub = self.io.create_subscription(msg_cls, topic, lambda m: None, raw=True,
+                                          qos_profile=ru.recording_qos(reliable, latched, self.params['queue_depth']))
+        if has_definition(type_name):
+            self._add(topic, pubs, sub, build_definition)
+        else:
+            deadline = self._wall.now().nanoseconds + int(self.params['type_source_timeout_s'] * 1e9)
+            self._asking[topic] = (TypeSourceQuery(self, type_name, pubs[0], deadline), sub, pubs)
+
+    def _add(self, topic: str, pubs: List[Any], sub: Any, definition_of: Callable[[str], str]) -> None:
+        """Register the subscribed topic with the bag and start taking its messages."""
+        spec, _ = rc.make_topic_spec(topic, pubs[0].topic_type, ru.publisher_flags(pubs), self.get_logger().warning,
+                                     definition_of)
+        self._subs[topic] = (self.core.add_topic(spec), sub)
         if topic == rc.CLOCK_TOPIC and self.core.sim_time:
             self._clock_reader = self._subs[topic]
         else:
@@ -180,7 +212,9 @@ class SessionRecorder(Node):
         self.core.drain()
         if self.core.writer is not None:
             self.core.writer.checkpoint()
-        self.diag_pub.publish(ru.diagnostic_array(*self.core.status(), self.get_clock().now().to_msg()))
+        error, message, values = self.core.status()
+        values.append(('not_recorded', ' '.join(sorted(self._skipped))))
+        self.diag_pub.publish(ru.diagnostic_array(error, message, values, self.get_clock().now().to_msg()))
 
     def destroy_node(self) -> None:
         """Destroy the I/O node too."""

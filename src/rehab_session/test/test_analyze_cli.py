@@ -104,10 +104,13 @@ def test_bad_input_one_line_nonzero(bag, tmp_path):
         lines = r.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith('analyze: ') and 'Traceback' not in r.stderr, r.stderr
     (tmp_path / 'notes.txt').write_text('hello')
-    for path, text in ((tmp_path / 'notes.txt', 'is a file, not a bag folder (give the folder that holds metadata'),
-                       (bag / 'bag_0.mcap', f'is an MCAP file, not a bag folder (give its folder {bag})')):
-        r = _cli(path, '--out', tmp_path / 'o')
-        assert r.returncode == 1 and r.stderr.count('\n') == 1 and text in r.stderr, r.stderr
+    r = _cli(tmp_path / 'notes.txt', '--out', tmp_path / 'o')
+    assert r.returncode == 1 and r.stderr.count('\n') == 1, r.stderr
+    assert 'is a file, not a bag folder (give the folder that holds metadata' in r.stderr
+    r = _cli(bag / 'bag_0.mcap', '--out', tmp_path / 'single', '--quiet', '--no-plots')  # one .mcap: a bag of one file
+    assert r.returncode == 0, r.stderr
+    whole = json.loads((tmp_path / 'single' / 'summary.json').read_text())
+    assert whole['message_count'] > 0 and whole['topics']
 
 
 def test_doctor_clean_and_detects_corruption(bag, tmp_path):

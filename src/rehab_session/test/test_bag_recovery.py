@@ -79,11 +79,13 @@ def test_recover_cli_and_one_line_errors(tmp_path):
             assert r.returncode == 1 and r.stdout == ''
             assert len(r.stderr.strip().splitlines()) == 1 and text in r.stderr, r.stderr
     (tmp_path / 'file.txt').write_text('hello')
-    for module in ('rehab_session.cli.bag_info', 'rehab_session.cli.recover'):
-        for path, text in ((tmp_path / 'file.txt', 'is a file, not a bag folder'),
-                           (tmp_path / 'garbage' / 'bag_0.mcap', 'is an MCAP file, not a bag folder')):
-            r = run_cli(module, path)
-            assert r.returncode == 1 and r.stderr.count('\n') == 1 and text in r.stderr, r.stderr
+    for module, path, text in (
+            ('rehab_session.cli.bag_info', tmp_path / 'file.txt', 'is a file, not a bag folder'),
+            ('rehab_session.cli.recover', tmp_path / 'file.txt', 'is a file, not a bag folder'),
+            ('rehab_session.cli.bag_info', tmp_path / 'garbage' / 'bag_0.mcap', 'not an MCAP file'),  # read as one
+            ('rehab_session.cli.recover', tmp_path / 'garbage' / 'bag_0.mcap', 'is an MCAP file, not a bag folder')):
+        r = run_cli(module, path)
+        assert r.returncode == 1 and r.stderr.count('\n') == 1 and text in r.stderr, r.stderr
     r = run_cli('rehab_session.cli.bag_info', tmp_path / 'garbage')
     assert r.returncode == 1 and 'not an MCAP file' in r.stderr and len(r.stderr.strip().splitlines()) == 1
     r = run_cli('rehab_session.cli.recover', tmp_path / 'garbage')

@@ -1,7 +1,8 @@
 """Read a rosbag2 MCAP bag folder offline (no ROS running), decoding with mcap-ros2-support.
 
 Files come from ``metadata.yaml`` ``relative_file_paths`` when present, else ``*.mcap``
-sorted by their number. Every failure is a :class:`BagError` with a one-line message.
+sorted by their number; a single ``.mcap`` file is read as a bag of one file.
+Every failure is a :class:`BagError` with a one-line message.
 """
 
 from __future__ import annotations
@@ -36,11 +37,11 @@ def _file_index(path: Path) -> int:
     return int(m.group(1)) if m else 0
 
 
-def bag_files(bag_dir: Path) -> List[Path]:
+def bag_files(bag_dir: Path, single_file: bool = True) -> List[Path]:
     """Return the MCAP files of a bag folder, in order.
 
     Args:
-        bag_dir: bag folder.
+        bag_dir: bag folder, or (``single_file``) one ``.mcap`` file, read as a bag of that file alone.
     Returns:
         Existing file paths.
     Raises:
@@ -48,6 +49,8 @@ def bag_files(bag_dir: Path) -> List[Path]:
     """
     bag_dir = Path(bag_dir)
     if bag_dir.is_file() and bag_dir.suffix == '.mcap':
+        if single_file:
+            return [bag_dir]
         raise BagError(f'{bag_dir} is an MCAP file, not a bag folder (give its folder {bag_dir.parent})')
     if bag_dir.exists() and not bag_dir.is_dir():
         raise BagError(f'{bag_dir} is a file, not a bag folder (give the folder that holds metadata.yaml)')

@@ -128,7 +128,7 @@ def recover_bag(bag_dir: Path, out_dir: Path) -> RecoveryReport:
 def _input_files(bag_dir: Path) -> tuple:
     """(MCAP files of the bag, whether its metadata.yaml is damaged and was bypassed)."""
     try:
-        return bag_files(bag_dir), False
+        return bag_files(bag_dir, single_file=False), False
     except BagError:
         mcaps = sorted(bag_dir.glob('*.mcap'), key=_file_index) if bag_dir.is_dir() else []
         if not (bag_dir / 'metadata.yaml').is_file() or not mcaps:

@@ -1,11 +1,12 @@
 """bag_replay: publish a recorded bag's topics with their original timing, or re-drive a live node.
 
-Plays raw CDR (no decode) at ``rate`` (0 = as fast as possible) in the window
-[start_offset_s, start_offset_s + duration_s) of bag time, optionally looping and publishing
-/clock at each message's recorded time; ~/pause and ~/resume stop and continue the bag clock.
-Re-drive (``redrive_output`` set): one message at a time, the next only after the live node
-published ``redrive_output`` with the same header.stamp (see core/replay.py), so in lockstep the
-re-driven output is the same on every run. Diagnostics: published, redrive_timeouts, finished.
+Plays raw CDR at ``rate`` (0 = as fast as possible) in [start_offset_s, +duration_s) of bag time,
+optionally looping and publishing /clock; ~/pause and ~/resume stop and continue the bag clock. Topics
+keep their recorded reliability/durability; play starts once each has a matched subscriber (or after
+wait_for_subscribers_s). Re-drive (``redrive_output`` set): one tick group (inputs of one header stamp)
+at a time, the next once the live node's output with that stamp came back (core/replay.py), so in
+lockstep the output is the same every run. Diagnostics: published, redrive_ticks, redrive_timeouts,
+late_inputs, finished.
 """
 from __future__ import annotations
 
@@ -23,9 +24,9 @@ from rehab_common.ros.diagnostics import DiagnosticsReporter
 from rehab_common.ros.main import spin
 from rehab_common.ros.params import ParameterTable, ParamSpec
 from rehab_common.ros.qos import CLOCK_QOS, STREAM_QOS
+from rehab_session.core import replay as rp
 from rehab_session.core.bag_reader import BagError, BagReader
 from rehab_session.core.recorder import TopicFilter
-from rehab_session.core.replay import Pacer, ReplayConfig, clock_cdr, header_stamp_ns, in_window, window
 from rehab_session.ros_util import get_message_class
 
 PARAMETERS = (
@@ -38,16 +39,20 @@ PARAMETERS = (
     ParamSpec('duration_s', 0.0, 'play this much bag time, 0 = to the end [s]', 0.0, 1e7, read_only=True),
     ParamSpec('loop', False, 'play the window again when it ends', read_only=True),
     ParamSpec('start_paused', False, 'wait for ~/resume before playing', read_only=True),
-    ParamSpec('redrive_output', '', 're-drive: output topic awaited after each message ("" = plain play)',
+    ParamSpec('redrive_output', '', 're-drive: output topic awaited after each tick group ("" = plain play)',
               read_only=True),
     ParamSpec('redrive_timeout_s', 2.0, 're-drive: wall time to wait for each output [s]', 0.001, 600.0),
+    ParamSpec('redrive_reorder_s', 1.0, 're-drive: log time a tick group waits for late (receive-lagged) '
+              'members [s]', 0.0, 60.0, read_only=True),
+    ParamSpec('wait_for_subscribers_s', 5.0, 'before the first message, wait up to this long (wall time) for '
+              'a matched subscriber on every topic, 0 = do not wait [s]', 0.0, 600.0, read_only=True),
     ParamSpec('batch_max', 1000, 'most messages published per 1 ms tick [-]', 1, 10**7, read_only=True),
 )
 
 
 def _problem(v: Dict[str, Any]) -> Optional[str]:
     try:
-        ReplayConfig(v['rate'], v['start_offset_s'], v['duration_s'], v['loop'])
+        rp.ReplayConfig(v['rate'], v['start_offset_s'], v['duration_s'], v['loop'])
         TopicFilter(tuple(t for t in v['topics'] if t), '', v['exclude_regex'])
     except ValueError as err:
         return str(err)
@@ -57,42 +62,47 @@ def _problem(v: Dict[str, Any]) -> Optional[str]:
 
 
 class BagReplay(Node):
-    """Thin adapter: BagReader items → Pacer → raw publish (and the re-drive handshake)."""
+    """Thin adapter: BagReader items → Pacer (or tick groups) → raw publish."""
 
     def __init__(self) -> None:
         super().__init__('bag_replay')
         self.params = p = ParameterTable(self, PARAMETERS, validate=_problem)
-        self.cfg = ReplayConfig(p['rate'], p['start_offset_s'], p['duration_s'], p['loop'])
+        self.cfg = rp.ReplayConfig(p['rate'], p['start_offset_s'], p['duration_s'], p['loop'])
         try:
             self.bag = BagReader(Path(p['bag']))
-            types = self.bag.topics()
+            types, qos = self.bag.topics(), rp.offered_qos(self.bag.files)
             first = next(iter(self.bag.messages(decode=False)), None)
-        except BagError as err:
+        except (BagError, OSError) as err:
             raise ValueError(f'bag: {err}') from None
         filt = TopicFilter(tuple(t for t in p['topics'] if t), '', p['exclude_regex'])
         self.played = sorted(t for t in types if filt.accepts(t) and t != p['redrive_output']
                              and not (p['publish_clock'] and t == '/clock'))
-        self.pubs = {t: self.create_publisher(get_message_class(types[t]), t, self._qos(t)) for t in self.played}
+        classes = {t: get_message_class(types[t]) for t in self.played}
+        self.pubs = {t: self.create_publisher(classes[t], t, self._qos(qos.get(t, ''))) for t in self.played}
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS) if p['publish_clock'] else None
-        self.begin, self.end = window(first.log_time_ns if first else 0, self.cfg)
-        self.pacer = Pacer(self.cfg.rate, self.begin)
+        self.header_topics = {t for t, c in classes.items()
+                              if next(iter(c.get_fields_and_field_types().values()), '') == 'std_msgs/Header'}
+        self.begin, self.end = rp.window(first.log_time_ns if first else 0, self.cfg)
+        self.pacer = rp.Pacer(self.cfg.rate, self.begin)
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
-        self._open()
+        self.redrive, self._types, self._out_sub = p['redrive_output'], types, None
         self.diag = DiagnosticsReporter(self)
         self.published, self.finished, self.pending, self.sent_at, self.last_clock = 0, False, None, 0, -1
+        self._open()
         self._update_diag()
-        self.redrive, self._types, self._out_sub = p['redrive_output'], types, None
         self.create_service(Trigger, '~/pause', self._on_pause)
         self.create_service(Trigger, '~/resume', self._on_resume)
-        self.pacer.start(self._now())
+        self.start_wait = rp.StartWait(int(p['wait_for_subscribers_s'] * 1e9), self._now())
         if p['start_paused']:
             self.pacer.pause(self._now())
         self.create_timer(0.001, self._tick, clock=self.wall)
 
-    def _qos(self, topic: str) -> QoSProfile:
-        """Reliable, volatile, deep queue (our choice; rosbag2 play's default is similar)."""
-        return QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
+    @staticmethod
+    def _qos(offered: str) -> QoSProfile:
+        """Recorded reliability/durability, keep-last 10000 (deep enough for fast playback)."""
+        rel, latched = rp.recorded_qos(offered)
+        return QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE if rel else ReliabilityPolicy.BEST_EFFORT,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
     def _subscribe_output(self) -> bool:
         """Subscribe (raw) to the re-drive output once its type is known from the bag or the graph."""
@@ -104,51 +114,77 @@ class BagReplay(Node):
                                                  self._on_output, STREAM_QOS, raw=True)
         return True
 
-    def _now(self) -> int:
+    @staticmethod
+    def _now() -> int:
         return time.monotonic_ns()
 
     def _open(self) -> None:
         items = ((m.topic, m.log_time_ns, m.data) for m in self.bag.messages(self.played, decode=False))
-        self._it = in_window(items, self.begin, self.end)
+        if not self.redrive:
+            self._it = rp.in_window(items, self.begin, self.end)
+        else:
+            self.grouper = rp.TickGrouper(self.header_topics, int(self.params['redrive_reorder_s'] * 1e9))
+            self._it = self.grouper.window_groups(items, self.begin, self.end)
         self._next = next(self._it, None)
 
-    def _publish_next(self) -> None:
-        topic, t_ns, data = self._next
+    def _publish(self, topic: str, t_ns: int, data: bytes) -> None:
         if self.clock_pub is not None and t_ns != self.last_clock:
-            self.clock_pub.publish(clock_cdr(t_ns))
+            self.clock_pub.publish(rp.clock_cdr(t_ns))
             self.last_clock = t_ns
         self.pubs[topic].publish(data)
         self.published += 1
-        self._next = next(self._it, None)
+
+    def _send_next(self) -> None:
+        """Plain play: the next message; re-drive: the next tick group, then await its answer."""
         if self.redrive:
-            self.pending, self.sent_at = header_stamp_ns(data), self._now()
+            group = self.pending = self._next
+            for topic, _, data in group.items:
+                self._publish(topic, group.key_ns, data)
+            self.sent_at = self._now()
+            self.diag.count('redrive_ticks')
+        else:
+            self._publish(*self._next)
+        self._next = next(self._it, None)
+
+    def _ready(self, now: int) -> bool:
+        """False until the start wait is over (then starts the pacer)."""
+        if not self.start_wait.done:
+            counts = {t: pub.get_subscription_count() for t, pub in self.pubs.items()}
+            if self.redrive:
+                counts[self.redrive] = self.count_publishers(self.redrive)
+            missing = self.start_wait.check(counts, now)
+            if missing is None:
+                return False
+            if missing:
+                self.get_logger().warning(f'playing without a subscriber (or re-drive publisher) on: {missing}')
+            self.pacer.start(now)
+        return not self.pacer.paused
 
     def _tick(self) -> None:
-        if self.finished:
-            return
         now = self._now()
+        if self.finished or (self.redrive and self._out_sub is None and not self._subscribe_output()) \
+                or not self._ready(now):
+            return
         if self.redrive:
-            if self._out_sub is None and not self._subscribe_output():
-                return
             if self.pending is not None and now - self.sent_at > self.params['redrive_timeout_s'] * 1e9:
                 self.diag.count('redrive_timeouts')
                 self.pending = None
-            if self.pending is None and self._next is not None and not self.pacer.paused:
-                self._publish_next()
+            if self.pending is None and self._next is not None:
+                self._send_next()
         else:
             n = 0
             while self._next is not None and n < self.params['batch_max'] and self.pacer.due(self._next[1], now):
-                self._publish_next()
+                self._send_next()
                 n += 1
         if self._next is None and self.pending is None:
             self._end(now)
         self._update_diag()
 
     def _on_output(self, data: bytes) -> None:
-        if self.pending is not None and header_stamp_ns(data) == self.pending:
+        if rp.answers(self.pending, rp.header_stamp_ns(data)):
             self.pending = None
             if self._next is not None and not self.pacer.paused:
-                self._publish_next()
+                self._send_next()
 
     def _end(self, now: int) -> None:
         if self.cfg.loop and self.published:
@@ -161,7 +197,8 @@ class BagReplay(Node):
         self.get_logger().info(f'finished: {self.published} messages published')
 
     def _update_diag(self) -> None:
-        self.diag.values.update(published=str(self.published), finished=str(self.finished).lower())
+        late = str(self.grouper.late) if self.redrive else '0'
+        self.diag.values.update(published=str(self.published), finished=str(self.finished).lower(), late_inputs=late)
 
     def _on_pause(self, _req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
         self.pacer.pause(self._now())

@@ -106,3 +106,10 @@ def test_the_bag_is_readable_by_rosbags_and_holds_every_tick(runs):
                                             '/knee_assistance/terms', '/knee/interaction_force'}
     assert (runs['base'] / 'assist' / 'plots' / 'knee_assist.png').stat().st_size > 10_000
     assert mcap_check(sorted(bag.glob('*.mcap'))) in ([], None)  # Foxglove's Go reader; None: no go here
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    decoded = 0
+    for path in sorted(bag.glob('*.mcap')):  # mcap-ros2-support decodes every message with the bag's own schemas
+        with open(path, 'rb') as fh:
+            decoded += sum(1 for _ in make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages())
+    assert decoded == sum(counts.values())

@@ -78,7 +78,7 @@ def _subscriber(tmp: Path, sim_time: bool, bare: bool, env: dict) -> subprocess.
                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
-def _run(seconds: float, sim_time: bool, bare: bool = False) -> Dict[str, Any]:
+def _run(seconds: float, sim_time: bool, bare: bool = False, rate: float = 1.0) -> Dict[str, Any]:
     """One playback of the knee topic set into the recorder (or the bare subscriber); returns counts,
     wall time and CPU seconds."""
     from rehab_session.bench.analysis import synthesise
@@ -93,7 +93,7 @@ def _run(seconds: float, sim_time: bool, bare: bool = False) -> Dict[str, Any]:
         time.sleep(2.0)
         play = subprocess.Popen([_exe('bag_replay'), '--ros-args', '-p', f'bag:={tmp / "src"}',
                                  '-p', 'exclude_regex:=^/diagnostics$', '-p', 'start_paused:=true',
-                                 '-p', f'publish_clock:={str(sim_time).lower()}'],
+                                 '-p', f'publish_clock:={str(sim_time).lower()}', '-p', f'rate:={rate:g}'],
                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         procs.append(play)
         time.sleep(3.0)   # discovery and matching before anything is sent
@@ -136,6 +136,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     r = [_run(args.seconds, False), _run(args.seconds, True)]
     for x, floor in zip(r, [_run(args.seconds, False, bare=True), _run(args.seconds, True, bare=True)]):
         x['bare'], x['n_bare'] = floor['cpu'] / floor['wall'] * x['wall'], floor['n_rec']  # CPU s over x's wall
+    faster = [(k, _run(args.seconds, False, rate=k)) for k in (2.0, 4.0)]  # wall time, played faster
 
     def row(name: str, fmt: Callable[[Dict[str, Any]], str], goal: str = '') -> str:
         return f'| {name} | {fmt(r[0])} | {fmt(r[1])} | {goal} |'
@@ -162,6 +163,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         row('recorder / floor', lambda x: f'{x["cpu"] / x["bare"]:.2f}' if x['bare'] else 'n/a'),
         row('recorder minus floor (stamping, MCAP, zstd, files, executor)',
             lambda x: f'{100 * (x["cpu"] - x["bare"]) / x["wall"]:.1f} %'),
+        '', 'Faster playback (wall time, same bag, bag_replay `rate`), to find the highest rate recorded with '
+        'no loss; bag_replay itself may not reach the asked rate:', '',
+        '| rate | offered (achieved by bag_replay) | published / recorded | recorder CPU, % of one core |',
+        '|---|---|---|---|',
+        *[f'| {k:g} | {x["n_pub"] / x["wall"]:.0f} msg/s | {x["n_pub"]:.0f} / {x["n_rec"]:.0f} | '
+          f'{100 * x["cpu"] / x["wall"]:.1f} % |' for k, x in [(1.0, r[0])] + faster],
         '', 'The floor is what any rclpy subscriber pays for these messages: Fast DDS\'s shared-memory '
         'receive thread (~10 us per message here) and `take_message` (~5 us), measured in this run by the '
         'bare subscriber on a playback of its own right after the recorder\'s; a C++ recorder (rosbag2) '

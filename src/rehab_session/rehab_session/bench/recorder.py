@@ -93,7 +93,7 @@ def _run(seconds: float, sim_time: bool, bare: bool = False, rate: float = 1.0) 
         time.sleep(2.0)
         play = subprocess.Popen([_exe('bag_replay'), '--ros-args', '-p', f'bag:={tmp / "src"}',
                                  '-p', 'exclude_regex:=^/diagnostics$', '-p', 'start_paused:=true',
-                                 '-p', f'publish_clock:={str(sim_time).lower()}', '-p', f'rate:={rate:g}'],
+                                 '-p', f'publish_clock:={str(sim_time).lower()}', '-p', f'rate:={rate:.3f}'],
                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         procs.append(play)
         time.sleep(3.0)   # discovery and matching before anything is sent

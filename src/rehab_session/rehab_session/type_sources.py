@@ -10,7 +10,7 @@ refusal or no answer within the timeout gives ``{}`` (the topic is then recorded
 
 from __future__ import annotations
 
-from typing import Any, Dict, Optional
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 from rclpy.node import Node
 from type_description_interfaces.srv import GetTypeDescription
@@ -28,9 +28,13 @@ class TypeSourceQuery:
                                                   type_hash=str(getattr(publisher, 'topic_type_hash', '') or ''))
         self.future: Optional[Any] = None
         self.why = ''
+        self.sources: Dict[str, str] = {}
+        self._done = False
 
     def poll(self, now_ns: int) -> Optional[Dict[str, str]]:
         """``.msg`` text by type name once answered (``{}``: none; see :attr:`why`), None while pending."""
+        if self._done:
+            return self.sources
         if self.future is None and self.client.service_is_ready():
             self.future = self.client.call_async(self.request)
         if self.future is not None and self.future.done():
@@ -48,6 +52,39 @@ class TypeSourceQuery:
         return self._end(why)
 
     def _end(self, why: str, sources: Optional[Dict[str, str]] = None) -> Dict[str, str]:
-        self.why = why
-        self.node.destroy_client(self.client)
-        return sources or {}
+        if not self._done:
+            self.why, self.sources, self._done = why, sources or {}, True
+            self.node.destroy_client(self.client)
+        return self.sources
+
+
+class PendingTypes:
+    """Topics subscribed (their queue fills) but not yet in the bag: their publisher is being asked."""
+
+    def __init__(self, node: Node, note: Callable[[str], None]) -> None:
+        """Args: node: spinning node that owns the clients; note: called with a line when a publisher gives none."""
+        self.node, self.note = node, note
+        self._asking: Dict[str, Tuple[TypeSourceQuery, Any, List[Any]]] = {}  # topic -> (query, sub, publishers)
+
+    def __contains__(self, topic: str) -> bool:
+        return topic in self._asking
+
+    def ask(self, topic: str, type_name: str, pubs: List[Any], sub: Any, deadline_ns: int) -> None:
+        """Ask the first of ``pubs`` (TopicEndpointInfo) for ``type_name``'s .msg texts."""
+        self._asking[topic] = (TypeSourceQuery(self.node, type_name, pubs[0], deadline_ns), sub, pubs)
+
+    def answered(self, now_ns: int) -> List[Tuple[str, Any, List[Any], Dict[str, str]]]:
+        """``(topic, subscription, publishers, .msg texts by type)`` of every query that ended ({}: none)."""
+        return [self._end(t) for t, (q, _, _) in list(self._asking.items()) if q.poll(now_ns) is not None]
+
+    def cancel_all(self, why: str) -> List[Tuple[str, Any, List[Any], Dict[str, str]]]:
+        """End every query now (e.g. the recorder stops): each topic with ``{}``."""
+        for q, _, _ in self._asking.values():
+            q.cancel(why)
+        return [self._end(t) for t in list(self._asking)]
+
+    def _end(self, topic: str) -> Tuple[str, Any, List[Any], Dict[str, str]]:
+        query, sub, pubs = self._asking.pop(topic)
+        if query.why:
+            self.note(f'{topic}: its publisher gave no type sources ({query.why})')
+        return topic, sub, pubs, query.sources

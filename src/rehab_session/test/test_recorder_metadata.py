@@ -61,7 +61,8 @@ def test_metadata_params_and_unknown_type(tmp_path, capsys):
             ex.spin_once(timeout_sec=0.05)
         rec = subprocess.Popen([sys.executable, '-m', 'rehab_session.nodes.session_recorder', '--ros-args',
                                 '-p', f'output_dir:={bag}', '-p', 'topic_regex:=^/probe_(osc|silent)$',
-                                '-p', 'use_sim_time:=false', '-p', 'parameter_timeout_s:=2.0'],
+                                '-p', 'use_sim_time:=false', '-p', 'parameter_timeout_s:=2.0',
+                                '-p', 'type_source_timeout_s:=1.0'],
                                cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         while min(pub.get_subscription_count(), pub_silent.get_subscription_count()) == 0 and \
                 time.monotonic() < deadline:  # both subscribed at once; the schemas may come later
@@ -78,6 +79,7 @@ def test_metadata_params_and_unknown_type(tmp_path, capsys):
         log, _ = rec.communicate(timeout=30)
         assert rec.returncode == 0, log
         assert '/probe_silent: no message definition' in log and '/probe_osc: no message' not in log, log
+        assert '/probe_silent: its publisher gave no type sources (no answer in time)' in log, log
     finally:
         probe.destroy_node()
         silent.destroy_node()

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import datetime
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Optional, Set, Tuple
+from typing import Any, Dict, List, Optional, Set, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
@@ -32,7 +32,7 @@ from rehab_session.core import recorder as rc
 from rehab_session.core.msgdefs import build_definition, definition_from_sources, has_definition
 from rehab_session.core.provenance import git_info
 from rehab_session.param_snapshot import ParamSnapshot
-from rehab_session.type_sources import TypeSourceQuery
+from rehab_session.type_sources import PendingTypes
 
 PARAMETERS = [
     ParamSpec('output_dir', '', 'bag folder of the next session (must not exist or be empty); '
@@ -74,7 +74,7 @@ class SessionRecorder(Node):
         self._subs: Dict[str, Tuple[int, Any]] = {}  # topic -> (topic id, raw subscription)
         self._polled: List[Tuple[int, Any]] = []  # self._subs but the sim-time /clock reader
         self._skipped: Set[str] = set()
-        self._asking: Dict[str, Tuple[TypeSourceQuery, Any, List[Any]]] = {}  # topic -> (query, sub, publishers)
+        self._pending = PendingTypes(self, self.get_logger().info)  # types without a local .msg: asking
         self._snapshot: Optional[ParamSnapshot] = None
         self.io = Node(self.get_name() + '_io', namespace=self.get_namespace(), context=self.context,
                        start_parameter_services=False, enable_rosout=False, use_global_arguments=False)
@@ -125,8 +125,8 @@ class SessionRecorder(Node):
 
     def stop(self) -> Tuple[bool, str]:
         """Take what is still queued, close the bag; returns (success, message)."""
-        for topic in list(self._asking):  # still unanswered: record what is queued, with an empty schema
-            self._resolve(topic, self._asking[topic][0].cancel('no answer before stop'))
+        for topic, sub, pubs, sources in self._pending.cancel_all('no answer before stop'):
+            self._add(topic, pubs, sub, sources)  # what is queued is recorded, with an empty schema
         if self.core.recording:
             self._poll()
         if self._snapshot is not None:
@@ -146,22 +146,13 @@ class SessionRecorder(Node):
         if self._snapshot is not None:
             self._snapshot.poll(self._wall.now().nanoseconds)
         for topic, types in self.get_topic_names_and_types():
-            if topic not in self._subs and topic not in self._skipped and topic not in self._asking \
+            if topic not in self._subs and topic not in self._skipped and topic not in self._pending \
                     and self.filter.accepts(topic):
                 pubs = self.get_publishers_info_by_topic(topic)
                 if pubs:
                     self._subscribe(topic, types[0], pubs)
-        for topic, (query, _, _) in list(self._asking.items()):
-            sources = query.poll(self._wall.now().nanoseconds)
-            if sources is not None:
-                self._resolve(topic, sources)
-
-    def _resolve(self, topic: str, sources: Dict[str, str]) -> None:
-        """Record a topic whose publisher was asked for its .msg texts (``{}``: none, empty schema)."""
-        query, sub, pubs = self._asking.pop(topic)
-        if query.why:
-            self.get_logger().info(f'{topic}: its publisher gave no type sources ({query.why})')
-        self._add(topic, pubs, sub, lambda t: definition_from_sources(t, sources))
+        for topic, sub, pubs, sources in self._pending.answered(self._wall.now().nanoseconds):
+            self._add(topic, pubs, sub, sources)
 
     def _subscribe(self, topic: str, type_name: str, pubs: List[Any]) -> None:
         """Subscribe now; without a local .msg ask the publisher first (the queue keeps what arrives meanwhile)."""
@@ -175,15 +166,16 @@ class SessionRecorder(Node):
         sub = self.io.create_subscription(msg_cls, topic, lambda m: None, raw=True,
                                           qos_profile=ru.recording_qos(reliable, latched, self.params['queue_depth']))
         if has_definition(type_name):
-            self._add(topic, pubs, sub, build_definition)
+            self._add(topic, pubs, sub, None)
         else:
-            deadline = self._wall.now().nanoseconds + int(self.params['type_source_timeout_s'] * 1e9)
-            self._asking[topic] = (TypeSourceQuery(self, type_name, pubs[0], deadline), sub, pubs)
+            self._pending.ask(topic, type_name, pubs, sub, self._wall.now().nanoseconds + int(
+                self.params['type_source_timeout_s'] * 1e9))
 
-    def _add(self, topic: str, pubs: List[Any], sub: Any, definition_of: Callable[[str], str]) -> None:
-        """Register the subscribed topic with the bag and start taking its messages."""
+    def _add(self, topic: str, pubs: List[Any], sub: Any, sources: Optional[Dict[str, str]]) -> None:
+        """Register the subscribed topic with the bag (schema from the local .msg, or from ``sources``)."""
         spec, _ = rc.make_topic_spec(topic, pubs[0].topic_type, ru.publisher_flags(pubs), self.get_logger().warning,
-                                     definition_of)
+                                     build_definition if sources is None else
+                                     lambda t: definition_from_sources(t, sources))
         self._subs[topic] = (self.core.add_topic(spec), sub)
         if topic == rc.CLOCK_TOPIC and self.core.sim_time:
             self._clock_reader = self._subs[topic]

@@ -125,6 +125,48 @@ def _run(seconds: float, sim_time: bool, bare: bool = False, rate: float = 1.0) 
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+def _in_scenario(seconds: float) -> Dict[str, Any]:
+    """The recorder's CPU share in a real knee_assist run (lockstep, all nodes; runner.py starts it):
+    samples its utime+stime every 0.2 s and rates the middle of its life (start-up and close left out)."""
+    domain = str(random.randint(100, 230))
+    env = dict(os.environ, ROS_DOMAIN_ID=domain, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    out = Path(tempfile.mkdtemp(prefix='rehab_recbench_scn_'))
+    run = subprocess.Popen([sys.executable, '-m', 'rehab_scenarios.runner', 'knee_assist', '--duration',
+                            f'{seconds:g}', '--out', str(out / 'run')], env=env,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    samples: List[Any] = []  # (monotonic s, recorder CPU s)
+    pid = None
+    try:
+        while run.poll() is None:
+            pid = pid or _find_recorder(domain)
+            try:
+                samples.append((time.monotonic(), _cpu_s(pid))) if pid else None
+            except OSError:
+                pid = None
+            time.sleep(0.2)
+        n = len(samples)
+        (t0, c0), (t1, c1) = samples[n // 4], samples[(9 * n) // 10]
+        meta = (out / 'run' / 'bag' / 'metadata.yaml').read_text()
+        count = int(meta.split('message_count:', 1)[1].split()[0])
+        return {'cpu_pct': 100 * (c1 - c0) / (t1 - t0), 'messages': count, 'wall': samples[-1][0] - samples[0][0]}
+    finally:
+        if run.poll() is None:
+            run.kill()
+        shutil.rmtree(out, ignore_errors=True)
+
+
+def _find_recorder(domain: str) -> Optional[int]:
+    """PID of the session_recorder process on ROS_DOMAIN_ID ``domain`` (from /proc), or None."""
+    for proc in Path('/proc').iterdir():
+        try:
+            if proc.name.isdigit() and b'session_recorder' in (proc / 'cmdline').read_bytes() and \
+                    f'ROS_DOMAIN_ID={domain}'.encode() in (proc / 'environ').read_bytes().split(b'\0'):
+                return int(proc.name)
+        except OSError:
+            continue
+    return None
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     """Run the benchmark (wall time, then sim time) and print the markdown section."""
     ap = argparse.ArgumentParser(prog='python -m rehab_session.bench.recorder')
@@ -137,6 +179,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     for x, floor in zip(r, [_run(args.seconds, False, bare=True), _run(args.seconds, True, bare=True)]):
         x['bare'], x['n_bare'] = floor['cpu'] / floor['wall'] * x['wall'], floor['n_rec']  # CPU s over x's wall
     faster = [(k, _run(args.seconds, False, rate=k)) for k in (2.0, 4.0)]  # wall time, played faster
+    live = _in_scenario(args.seconds)
 
     def row(name: str, fmt: Callable[[Dict[str, Any]], str], goal: str = '') -> str:
         return f'| {name} | {fmt(r[0])} | {fmt(r[1])} | {goal} |'
@@ -169,6 +212,11 @@ def main(argv: Optional[List[str]] = None) -> int:
         '|---|---|---|---|',
         *[f'| {k:g} | {x["n_pub"] / x["wall"]:.0f} msg/s | {x["n_pub"]:.0f} / {x["n_rec"]:.0f} | '
           f'{100 * x["cpu"] / x["wall"]:.1f} % |' for k, x in [(1.0, r[0])] + faster],
+        '', f'In the live knee graph itself (`scripts/scenario knee_assist --duration {args.seconds:g}`: '
+        f'knee_sim, adaptive_oscillator, knee_assistance and the recorder in lockstep, at the real-time factor '
+        f'this machine gives), the recorder wrote {live["messages"]} messages in {live["wall"]:.0f} s of wall time '
+        f'({live["messages"] / live["wall"]:.0f} msg/s) and used {live["cpu_pct"]:.1f} % of one core (middle of '
+        'its run; start-up and close left out). At real time the same graph would offer the 7 kHz above.',
         '', 'The floor is what any rclpy subscriber pays for these messages: Fast DDS\'s shared-memory '
         'receive thread (~10 us per message here) and `take_message` (~5 us), measured in this run by the '
         'bare subscriber on a playback of its own right after the recorder\'s; a C++ recorder (rosbag2) '

@@ -126,32 +126,37 @@ def _run(seconds: float, sim_time: bool, bare: bool = False, rate: float = 1.0) 
 
 
 def _in_scenario(seconds: float) -> Dict[str, Any]:
-    """The recorder's CPU share in a real knee_assist run (lockstep, all nodes; runner.py starts it):
-    samples its utime+stime every 0.2 s and rates the middle of its life (start-up and close left out)."""
+    """The recorder's CPU share in a real knee_assist run (lockstep, all nodes; runner.py starts it), and
+    beside it the bare subscriber on the same topics: samples utime+stime every 0.2 s and rates the middle
+    of the recorder's life (start-up and close left out)."""
     domain = str(random.randint(100, 230))
     env = dict(os.environ, ROS_DOMAIN_ID=domain, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     out = Path(tempfile.mkdtemp(prefix='rehab_recbench_scn_'))
+    bare = _subscriber(out, True, True, env)
     run = subprocess.Popen([sys.executable, '-m', 'rehab_scenarios.runner', 'knee_assist', '--duration',
                             f'{seconds:g}', '--out', str(out / 'run')], env=env,
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    samples: List[Any] = []  # (monotonic s, recorder CPU s)
+    samples: List[Any] = []  # (monotonic s, recorder CPU s, bare subscriber CPU s)
     pid = None
     try:
         while run.poll() is None:
             pid = pid or _find_recorder(domain)
             try:
-                samples.append((time.monotonic(), _cpu_s(pid))) if pid else None
+                samples.append((time.monotonic(), _cpu_s(pid), _cpu_s(bare.pid))) if pid else None
             except OSError:
                 pid = None
             time.sleep(0.2)
         n = len(samples)
-        (t0, c0), (t1, c1) = samples[n // 4], samples[(9 * n) // 10]
+        (t0, c0, b0), (t1, c1, b1) = samples[n // 4], samples[(9 * n) // 10]
         meta = (out / 'run' / 'bag' / 'metadata.yaml').read_text()
         count = int(meta.split('message_count:', 1)[1].split()[0])
-        return {'cpu_pct': 100 * (c1 - c0) / (t1 - t0), 'messages': count, 'wall': samples[-1][0] - samples[0][0]}
+        return {'cpu_pct': 100 * (c1 - c0) / (t1 - t0), 'bare_pct': 100 * (b1 - b0) / (t1 - t0),
+                'messages': count, 'wall': samples[-1][0] - samples[0][0]}
     finally:
-        if run.poll() is None:
-            run.kill()
+        for p in (run, bare):
+            if p.poll() is None:
+                p.kill()
+                p.wait()
         shutil.rmtree(out, ignore_errors=True)
 
 
@@ -216,7 +221,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         f'knee_sim, adaptive_oscillator, knee_assistance and the recorder in lockstep, at the real-time factor '
         f'this machine gives), the recorder wrote {live["messages"]} messages in {live["wall"]:.0f} s of wall time '
         f'({live["messages"] / live["wall"]:.0f} msg/s) and used {live["cpu_pct"]:.1f} % of one core (middle of '
-        'its run; start-up and close left out). At real time the same graph would offer the 7 kHz above.',
+        f'its run; start-up and close left out); the bare subscriber on the same topics beside it used '
+        f'{live["bare_pct"]:.1f} % (recorder / floor {live["cpu_pct"] / live["bare_pct"]:.2f}). At real time '
+        'the same graph would offer the 7 kHz above.',
         '', 'The floor is what any rclpy subscriber pays for these messages: Fast DDS\'s shared-memory '
         'receive thread (~10 us per message here) and `take_message` (~5 us), measured in this run by the '
         'bare subscriber on a playback of its own right after the recorder\'s; a C++ recorder (rosbag2) '

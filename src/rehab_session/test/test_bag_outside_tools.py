@@ -13,7 +13,9 @@ and metadata.yaml v9 with every key ``decode`` requires.
 """
 
 import math
+import os
 from pathlib import Path
+import shutil
 import subprocess
 import sys
 import zlib
@@ -209,3 +211,13 @@ def test_data_section_crc_covers_records_outside_chunks(tmp_path):
     assert doctor(path) == [] and doctor(bad) != []
     if find_mcap_check() is not None:
         assert mcap_check([path]) == [] and mcap_check([bad])
+
+
+def test_mcap_check_go_unit_tests_pass():
+    """tools/mcap_check's own Go tests (files written by Foxglove's Go writer must check clean)."""
+    if shutil.which('go') is None:
+        pytest.skip('go is not on PATH')
+    tool = Path(__file__).resolve().parents[3] / 'tools' / 'mcap_check'
+    env = dict(os.environ, GOFLAGS='-mod=readonly -buildvcs=false', GOTOOLCHAIN='local')
+    res = subprocess.run(['go', 'test', './...'], cwd=tool, env=env, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stdout + res.stderr

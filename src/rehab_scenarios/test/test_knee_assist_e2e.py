@@ -12,7 +12,7 @@ import subprocess
 import pytest
 
 from rehab_common.testing.ros_graph import isolated_domain
-from rehab_session.analysis.mcap_check import mcap_check
+from rehab_session.analysis.outside_readers import read_everywhere
 from rehab_session.core.bag_reader import BagReader
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -105,11 +105,4 @@ def test_the_bag_is_readable_by_rosbags_and_holds_every_tick(runs):
     assert set(BagReader(bag).topics()) >= {'/clock', '/diagnostics', '/sim/knee/ground_truth',
                                             '/knee_assistance/terms', '/knee/interaction_force'}
     assert (runs['base'] / 'assist' / 'plots' / 'knee_assist.png').stat().st_size > 10_000
-    assert mcap_check(sorted(bag.glob('*.mcap'))) in ([], None)  # Foxglove's Go reader; None: no go here
-    from mcap.reader import make_reader
-    from mcap_ros2.decoder import DecoderFactory
-    decoded = 0
-    for path in sorted(bag.glob('*.mcap')):  # mcap-ros2-support decodes every message with the bag's own schemas
-        with open(path, 'rb') as fh:
-            decoded += sum(1 for _ in make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages())
-    assert decoded == sum(counts.values())
+    assert read_everywhere(bag) == counts  # + mcap-ros2-support, Go mcap_check, doctor

@@ -20,6 +20,7 @@ from rehab_scenarios.lopes_report import LEG_JOINTS
 from rehab_scenarios.report import HEADLINES
 from rehab_scenarios.runner import main
 from rehab_scenarios.scenarios import SCENARIOS
+from rehab_session.analysis.outside_readers import read_everywhere
 
 
 def run(name, tmp_path, monkeypatch, duration=None):
@@ -27,6 +28,7 @@ def run(name, tmp_path, monkeypatch, duration=None):
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     args = [name, '--out', str(tmp_path / name)] + (['--duration', str(duration)] if duration else [])
     assert main(args) == 0
+    assert read_everywhere(tmp_path / name / 'bag')  # rosbags, mcap-ros2-support, Go mcap_check, doctor
     return json.loads((tmp_path / name / 'metrics.json').read_text()), tmp_path / name / 'plots'
 
 

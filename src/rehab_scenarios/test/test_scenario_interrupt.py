@@ -6,13 +6,12 @@ import subprocess
 import time
 
 from rehab_common.testing.ros_graph import isolated_domain
+from rehab_session.analysis.outside_readers import read_everywhere
 
 ROOT = Path(__file__).resolve().parents[3]
 
 
 def test_interrupted_run_leaves_a_readable_bag(tmp_path):
-    from rosbags.highlevel import AnyReader
-    from rosbags.typesys import Stores, get_typestore
     out = tmp_path / 'run'
     proc = subprocess.Popen([str(ROOT / 'scripts' / 'scenario'), 'knee_assist', '--duration', '600', '--out', str(out)],
                             env=dict(os.environ, ROS_DOMAIN_ID=isolated_domain()),
@@ -24,9 +23,7 @@ def test_interrupted_run_leaves_a_readable_bag(tmp_path):
     proc.send_signal(signal.SIGINT)
     output, _ = proc.communicate(timeout=120)
     assert proc.returncode == 130, output
-    with AnyReader([out / 'bag'], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
-        n = sum(1 for c, _t, raw in reader.messages() if reader.deserialize(raw, c.msgtype) is not None)
-    assert n > 100
+    assert sum(read_everywhere(out / 'bag').values()) > 100  # every outside reader reads all of it
     left = subprocess.run(['pgrep', '-f', str(out)], capture_output=True, text=True).stdout.split()
     assert left == [], f'processes still running: {left}'
 

@@ -27,7 +27,10 @@ def main() -> None:
     print(json.dumps({'event': 'started'}), flush=True)
     n, period, t0 = int(seconds * rate), 1.0 / rate, time.monotonic()
     for i in range(n):
-        m = JointState(name=[f'j_{tag}'], position=[float(i)])
+        # all arrays filled: per empty float64[] rclpy's serialize_message (rmw_serialize) returns 4 bytes
+        # beyond the data (its size estimate), which rosbags' strict size check refuses; a normal publish
+        # sends the exact bytes. The recorder stores what it receives, so this pre-serialized load keeps them.
+        m = JointState(name=[f'j_{tag}'], position=[float(i)], velocity=[0.0], effort=[0.0])
         m.header.stamp.sec, m.header.stamp.nanosec = i // 1000, (i % 1000) * 1_000_000
         data = serialize_message(m)
         for p in pubs:

@@ -24,6 +24,7 @@ import rclpy.time
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
+from rehab_session.analysis.outside_readers import read_everywhere
 from rehab_session.core.bag_reader import BagReader
 
 PKG = Path(__file__).resolve().parents[1]
@@ -84,6 +85,7 @@ def test_sim_time_stamps_with_clock_recorded_or_excluded(tmp_path, record_clock)
             rec.kill()
             rec.wait()
     msgs = list(BagReader(bag).messages())
+    assert read_everywhere(bag)['/probe'] == N
     probe = [(int(m.message.data), m.log_time_ns) for m in msgs if m.topic == '/probe']
     assert [i for i, _ in probe] == list(range(N))
     # the /clock value published just before (a /clock sample arriving late, e.g. resent, leaves the earlier one)

@@ -13,6 +13,7 @@ import time
 import pytest
 from rosbags.highlevel import AnyReader
 
+from rehab_session.analysis.outside_readers import read_everywhere
 from rehab_session.core.bag_reader import BagReader
 from rehab_session.core.recovery import recover_bag
 
@@ -54,12 +55,14 @@ def run_session(tmp_path, n, extra=(), stop_signal=signal.SIGINT):
 
 def check_rosbags(bag):
     counts, digest = {}, hashlib.sha256()
+    everywhere = read_everywhere(bag)
     with AnyReader([bag]) as r:
         for c, _, raw in r.messages():
             r.deserialize(raw, c.msgtype)
             counts[c.topic] = counts.get(c.topic, 0) + 1
             if c.topic == '/joint_states':
                 digest.update(raw)
+    assert everywhere == counts
     return counts, digest.hexdigest()
 
 

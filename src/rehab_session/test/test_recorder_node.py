@@ -19,6 +19,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
+from rehab_session.analysis.outside_readers import read_everywhere
 from rehab_session.core.bag_reader import BagReader
 from rehab_session.core.receive_time import ClockMap, SeqTracker, parse_clock_cdr
 
@@ -109,6 +110,7 @@ def test_services_params_diagnostics_simtime_sigterm(tmp_path):
             rec.kill()
             rec.wait()
     msgs = list(BagReader(bag).messages())
+    assert read_everywhere(bag) == {'/probe': 200}
     assert len(msgs) == 200 and {m.topic for m in msgs} == {'/probe'}
     assert [m.message.data for m in msgs] == [f'{tag} {k} {i}' for k in range(2) for i in range(100)]
     assert {m.log_time_ns for m in msgs} == {SIM_NS}  # ROS (sim) clock at receive time

@@ -14,6 +14,7 @@ import subprocess
 import sys
 import time
 
+from rehab_session.analysis.outside_readers import read_everywhere
 from rehab_session.core.bag_reader import BagReader
 
 PKG = Path(__file__).resolve().parents[1]
@@ -53,6 +54,7 @@ def test_reliable_topics_lossless_when_recorder_starved(tmp_path):
     for m in BagReader(bag).messages(decode=False):
         counts[m.topic] = counts.get(m.topic, 0) + 1
     assert counts == {f'/load_{k}': done['per_topic'] for k in range(3)}, (counts, done, log)
+    assert read_everywhere(bag) == counts
     js = [m.message for m in BagReader(bag).messages(['/load_1'])]
     # log time = receive time: retransmitted samples arrive after newer ones, so compare as a set
     assert sorted(m.position[0] for m in js) == [float(i) for i in range(done['per_topic'])]

@@ -129,3 +129,28 @@ def test_chunked_writer_is_valid_mcap_with_crcs():
     assert {m.name: m.metadata for m in r.iter_metadata()} == {'m': {'k': 'v'}}
     with pytest.raises(ValueError, match='chunk_size'):
         ChunkedMcapWriter(io.BytesIO(), chunk_size=0)
+
+
+def test_polls_taking_topic_after_topic_still_write_log_time_order(tmp_path):
+    """A message received during a poll (after the first take) waits for the next drain, so the file holds every
+    message in log-time order (as rosbag2's files do; the mcap CLI's doctor warns otherwise)."""
+    core = RecorderCore()
+    spec = make_topic_spec('/a', 'std_msgs/msg/String', [], print, lambda t: 'string data\n')[0]
+    ta = core.add_topic(spec)
+    tb = core.add_topic(make_topic_spec('/b', 'std_msgs/msg/String', [], print, lambda t: 'string data\n')[0])
+    core.start(tmp_path / 'b', writer_config(VALUES), {}, {})
+    cdr = b'\x00\x01\x00\x00\x01\x00\x00\x00\x00\x00\x00\x00'
+    seq = iter(range(1, 100))
+    # poll 1 starts at t=100: /a taken at once, /b a little later (got one received at 105, after /a's take)
+    core.ingest_poll([(ta, [(cdr, info(t, next(seq), gid=b'a')) for t in (10, 50, 90)]),
+                      (tb, [(cdr, info(t, next(seq), gid=b'b')) for t in (20, 60, 105)])], 100)
+    assert core.drain() == 6 - 1 and core.stats()['buffered'] == 1  # 105 waits: /a may still bring 101..104
+    core.ingest_poll([(ta, [(cdr, info(t, next(seq), gid=b'a')) for t in (102, 150)]),
+                      (tb, [(cdr, info(t, next(seq), gid=b'b')) for t in (160,)])], 200)
+    core.drain()
+    core.ingest_poll([(ta, [(cdr, info(250, next(seq), gid=b'a'))])], 300)
+    w = core.stop()  # the rest, whatever the watermark
+    assert w.message_count == 10
+    with open(tmp_path / 'b' / 'bag_0.mcap', 'rb') as fh:
+        times = [m.log_time for _, _, m in make_reader(fh).iter_messages(log_time_order=False)]
+    assert times == sorted(times) == [10, 20, 50, 60, 90, 102, 105, 150, 160, 250]

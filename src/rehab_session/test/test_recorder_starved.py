@@ -54,7 +54,7 @@ def test_reliable_topics_lossless_when_recorder_starved(tmp_path):
     for m in BagReader(bag).messages(decode=False):
         counts[m.topic] = counts.get(m.topic, 0) + 1
     assert counts == {f'/load_{k}': done['per_topic'] for k in range(3)}, (counts, done, log)
-    assert read_everywhere(bag) == counts
+    assert read_everywhere(bag, ordered=False) == counts  # repaired samples are taken late: log times out of order
     js = [m.message for m in BagReader(bag).messages(['/load_1'])]
     # log time = receive time: retransmitted samples arrive after newer ones, so compare as a set
     assert sorted(m.position[0] for m in js) == [float(i) for i in range(done['per_topic'])]

@@ -2,7 +2,8 @@
 
 The readers: the PyPI ``rosbags`` package (deserialises every message with the bag's own schemas),
 ``mcap-ros2-support`` (decodes every message of every file), ``tools/mcap_check`` (Foxglove's Go
-MCAP library, when built) and our structural doctor.py. Topics recorded with an empty schema (type
+MCAP library, when built) and our structural doctor.py; each file must hold its messages in log-time order
+(as rosbag2 writes them; the mcap CLI's doctor warns otherwise). Topics recorded with an empty schema (type
 not installed where it was recorded) cannot be decoded by anyone; they are counted, not decoded.
 """
 from __future__ import annotations
@@ -21,8 +22,12 @@ from rehab_session.analysis.mcap_check import mcap_check
 from rehab_session.core.bag_reader import bag_files
 
 
-def read_everywhere(bag: Path) -> Dict[str, int]:
-    """Messages per topic, after every outside reader read the whole bag; AssertionError names a disagreement."""
+def read_everywhere(bag: Path, ordered: bool = True) -> Dict[str, int]:
+    """Messages per topic, after every outside reader read the whole bag; AssertionError names a disagreement.
+
+    ``ordered``: also require log-time order in each file (not after DDS repaired losses: a reliable reader
+    holds a sample received early until the resent one before it arrives, so it is taken late).
+    """
     files = bag_files(Path(bag))
     problems: List[str] = [f'doctor: {p}' for f in files for p in doctor(f)]
     problems += [f'mcap_check: {p}' for p in (mcap_check(files) or [])]
@@ -34,7 +39,12 @@ def read_everywhere(bag: Path) -> Dict[str, int]:
         topics = _decodable_topics(path)
         decodable.update(topics)
         with open(path, 'rb') as fh:
-            counts.update(channel.topic for _, channel, _ in make_reader(fh).iter_messages())
+            times = []
+            for _, channel, message in make_reader(fh).iter_messages(log_time_order=False):  # file order
+                counts[channel.topic] += 1
+                times.append(message.log_time)
+            late = sum(1 for a, b in zip(times, times[1:]) if b < a)
+            assert not (ordered and late), f'{path}: {late} messages earlier than the one before them in the file'
             if topics:
                 fh.seek(0)
                 decoded.update(channel.topic for _, channel, _, _ in make_reader(

@@ -1,6 +1,6 @@
 """ROS-free part of the session recorder: parameters, topic selection, QoS choice, intake, stats.
 
-The node's poll timer (``poll_period_s``, 100 ms) takes every queued message of each subscription
+The node's poll timer (``poll_period_s``, 200 ms) takes every queued message of each subscription
 and hands the list to :meth:`RecorderCore.ingest` (receive-time stamping, sequence-gap counting,
 buffering), then calls :meth:`RecorderCore.drain` to write the batch. Loss accounting (our
 choice): ``messages_lost`` = messages dropped because the in-memory buffer was full
@@ -14,8 +14,10 @@ and takes every queued message once more before closing the bag.
 
 from __future__ import annotations
 
+from bisect import bisect_right
 from dataclasses import dataclass
 import json
+from operator import itemgetter
 from pathlib import Path
 import re
 from typing import Any, Callable, Dict, List, Mapping, Optional, Pattern, Sequence, Tuple
@@ -128,6 +130,9 @@ def session_records(values: Mapping[str, Any], provenance: Mapping[str, str], st
     return {'rehab_session': head, **records}, head
 
 
+_LOG_TIME = itemgetter(1)  # of a buffered (tid, log time, CDR, publish time, publisher) item
+
+
 def make_topic_spec(topic: str, type_name: str, publishers: Sequence[Tuple[bool, bool, Mapping[str, Any], str]],
                     warn: Callable[[str], None],
                     definition_of: Callable[[str], str] = build_definition) -> Tuple[TopicSpec, bool]:
@@ -176,6 +181,7 @@ class RecorderCore:
         self.received: List[int] = []
         self.lost_buffer = 0
         self._buf: List[Tuple[int, int, bytes, Optional[int], bytes]] = []  # (tid, log, CDR, publish, publisher)
+        self._watermark: Optional[int] = None  # log time no later-taken message can precede (ns); None: any
         self.writer: Optional[BagWriter] = None
 
     @property
@@ -260,6 +266,9 @@ class RecorderCore:
             else:
                 self.ingest(tid, msgs, now_ns)
         self.end_poll()
+        # ``now_ns`` was read before the takes: a message taken by a later poll was received after it, so its log
+        # time (receive time, or the /clock value then, which never runs backwards) is not earlier
+        self._watermark = now_ns
 
     def end_poll(self) -> None:
         """Forget /clock points no later message needs (call after each poll's ingests)."""
@@ -275,18 +284,26 @@ class RecorderCore:
         self._buf.append((tid, t_ns, data, pub_ns, publisher))
         self.received[tid] += 1
 
-    def drain(self) -> int:
-        """Write the buffered batch; returns messages written."""
+    def drain(self, final: bool = False) -> int:
+        """Write the buffered messages in log-time order up to the last poll's watermark (``final``: all), so
+        every file holds its messages in log-time order, as rosbag2's do; returns messages written.
+
+        One poll takes topic after topic, so a message received during the poll (after the first take) may
+        belong before one taken by the next poll: those wait for the next drain.
+        """
         if self.writer is None or not self._buf:
             return 0
-        batch, self._buf = self._buf, []
-        return self.writer.write_batch(batch)
+        buf = self._buf
+        buf.sort(key=_LOG_TIME)  # stable; each topic's run is already in arrival order
+        cut = len(buf) if final or self._watermark is None else bisect_right(buf, self._watermark, key=_LOG_TIME)
+        batch, self._buf = buf[:cut], buf[cut:]
+        return self.writer.write_batch(batch) if batch else 0
 
     def stop(self) -> Optional[BagWriter]:
         """Drain, close the bag (summary + metadata.yaml) and return the closed writer."""
         writer = self.writer
         if writer is not None:
-            self.drain()
+            self.drain(final=True)
             writer.close()
         self.writer = None
         return writer

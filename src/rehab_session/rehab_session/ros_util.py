@@ -15,6 +15,8 @@ from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
+from rehab_session.core.recorder import choose_qos
+
 
 def get_message_class(type_name: str) -> Any:
     """Return the Python class of ``pkg/msg/Type`` (like rosidl_runtime_py.get_message)."""
@@ -60,6 +62,12 @@ def recording_qos(reliable: bool, transient_local: bool, depth: int) -> QoSProfi
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                       reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL if transient_local else DurabilityPolicy.VOLATILE)
+
+
+def subscription_qos(pubs: Sequence[Any], depth: int) -> QoSProfile:
+    """The recording QoS for a topic's publishers (``TopicEndpointInfo``): rosbag2's rule, core.recorder.choose_qos."""
+    reliable, latched = choose_qos([(f[0], f[1]) for f in publisher_flags(pubs)])
+    return recording_qos(reliable, latched, depth)
 
 
 def take_all(sub: Any) -> List[Tuple[bytes, Dict[str, Any]]]:

@@ -22,7 +22,6 @@ def main(argv: Optional[List[str]] = None) -> int:
     from rclpy.node import Node
 
     from rehab_session import ros_util as ru
-    from rehab_session.core.recorder import choose_qos
 
     topics = list(sys.argv[1:] if argv is None else argv)
     rclpy.init(args=['--ros-args'])
@@ -38,10 +37,8 @@ def main(argv: Optional[List[str]] = None) -> int:
             for topic in topics:
                 pubs = node.get_publishers_info_by_topic(topic) if topic in types and topic not in subs else []
                 if pubs:
-                    reliable, latched = choose_qos([(f[0], f[1]) for f in ru.publisher_flags(pubs)])
                     subs[topic] = node.create_subscription(ru.get_message_class(types[topic][0]), topic,
-                                                           lambda m: None, ru.recording_qos(reliable, latched, 5000),
-                                                           raw=True)
+                                                           lambda m: None, ru.subscription_qos(pubs, 5000), raw=True)
         time.sleep(0.1)
         taken += sum(len(ru.take_all(s)) for s in subs.values())
     print(f'taken {taken}', flush=True)

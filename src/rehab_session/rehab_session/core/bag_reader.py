@@ -37,11 +37,12 @@ def _file_index(path: Path) -> int:
     return int(m.group(1)) if m else 0
 
 
-def bag_files(bag_dir: Path, single_file: bool = True) -> List[Path]:
+def bag_files(bag_dir: Path, single_file: bool = True, use_metadata: bool = True) -> List[Path]:
     """Return the MCAP files of a bag folder, in order.
 
     Args:
         bag_dir: bag folder, or (``single_file``) one ``.mcap`` file, read as a bag of that file alone.
+        use_metadata: take the files from ``metadata.yaml`` when there is one (else ``*.mcap`` by number).
     Returns:
         Existing file paths.
     Raises:
@@ -58,7 +59,7 @@ def bag_files(bag_dir: Path, single_file: bool = True) -> List[Path]:
         raise BagError(f'bag folder not found: {bag_dir}')
     meta = bag_dir / 'metadata.yaml'
     names: Optional[List[str]] = None
-    if meta.is_file():
+    if use_metadata and meta.is_file():
         try:
             doc = yaml.safe_load(meta.read_text(encoding='utf-8'))
             names = [Path(p).name for p in doc['rosbag2_bagfile_information']['relative_file_paths']]
@@ -112,6 +113,16 @@ class BagReader:
                     continue
             for msg in self._iter_file(f, None, decode=False):
                 out[msg.topic] = msg.type
+        return out
+
+    def offered_qos(self) -> Dict[str, str]:
+        """``{topic: offered_qos_profiles YAML}`` from the MCAP summaries' channel metadata (first file wins)."""
+        out: Dict[str, str] = {}
+        for f in self.files:
+            with open(f, 'rb') as fh:
+                summary = make_reader(fh).get_summary()
+            for ch in (summary.channels.values() if summary else ()):
+                out.setdefault(ch.topic, ch.metadata.get('offered_qos_profiles', ''))
         return out
 
     def session_metadata(self) -> Dict[str, Dict[str, str]]:

@@ -114,15 +114,6 @@ def build_definition(type_name: str, prefixes: Optional[Sequence[Path]] = None) 
     return compose_definition(type_name, from_file)
 
 
-def has_definition(type_name: str, prefixes: Optional[Sequence[Path]] = None) -> bool:
-    """True when :func:`build_definition` finds ``type_name`` and every type it nests."""
-    try:
-        build_definition(type_name, prefixes)
-    except MsgDefError:
-        return False
-    return True
-
-
 def definition_from_sources(type_name: str, sources: Mapping[str, str]) -> str:
     """The ros2msg schema text of ``type_name`` from ``.msg`` texts by type name (e.g. the ``type_sources``
     a publisher's ``~/get_type_description`` service returns); raises MsgDefError for a missing one."""

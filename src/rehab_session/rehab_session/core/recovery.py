@@ -20,7 +20,7 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
 
 from .bag_metadata import FileStats, TopicStats, build_metadata, load_qos, write_metadata
-from .bag_reader import BagError, BagReader, _file_index, bag_files, check_file
+from .bag_reader import BagError, BagReader, bag_files, check_file
 
 
 @dataclass
@@ -129,11 +129,13 @@ def _input_files(bag_dir: Path) -> tuple:
     """(MCAP files of the bag, whether its metadata.yaml is damaged and was bypassed)."""
     try:
         return bag_files(bag_dir, single_file=False), False
-    except BagError:
-        mcaps = sorted(bag_dir.glob('*.mcap'), key=_file_index) if bag_dir.is_dir() else []
-        if not (bag_dir / 'metadata.yaml').is_file() or not mcaps:
+    except BagError as err:
+        if not (bag_dir / 'metadata.yaml').is_file():
             raise
-        return mcaps, True
+        try:
+            return bag_files(bag_dir, single_file=False, use_metadata=False), True
+        except BagError:
+            raise err from None
 
 
 def _write_recovered_metadata(bag_dir: Path, report: RecoveryReport) -> None:

@@ -16,11 +16,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import heapq
-from pathlib import Path
 import struct
-from typing import Dict, Iterable, Iterator, List, Mapping, Optional, Sequence, Set, Tuple
-
-from mcap.reader import make_reader
+from typing import Dict, Iterable, Iterator, List, Mapping, Optional, Set, Tuple
 
 from rehab_session.core.bag_metadata import load_qos
 from rehab_session.core.recorder import choose_qos
@@ -200,14 +197,3 @@ def recorded_qos(offered_qos_profiles: str) -> Tuple[bool, bool]:
         return True, False
     return choose_qos([(p.get('reliability') in ('reliable', 1), p.get('durability') in ('transient_local', 1))
                        for p in profiles])
-
-
-def offered_qos(files: Sequence[Path]) -> Dict[str, str]:
-    """``{topic: offered_qos_profiles YAML}`` from the MCAP summaries' channel metadata (first file wins)."""
-    out: Dict[str, str] = {}
-    for f in files:
-        with open(f, 'rb') as fh:
-            summary = make_reader(fh).get_summary()
-        for ch in (summary.channels.values() if summary else ()):
-            out.setdefault(ch.topic, ch.metadata.get('offered_qos_profiles', ''))
-    return out

@@ -70,7 +70,7 @@ class BagReplay(Node):
         self.cfg = rp.ReplayConfig(p['rate'], p['start_offset_s'], p['duration_s'], p['loop'])
         try:
             self.bag = BagReader(Path(p['bag']))
-            types, qos = self.bag.topics(), rp.offered_qos(self.bag.files)
+            types, qos = self.bag.topics(), self.bag.offered_qos()
             first = next(iter(self.bag.messages(decode=False)), None)
         except (BagError, OSError) as err:
             raise ValueError(f'bag: {err}') from None

@@ -29,7 +29,7 @@ from rclpy.node import Node
 from rehab_common.ros.params import ParameterTable, ParamSpec
 from rehab_session import ros_util as ru
 from rehab_session.core import recorder as rc
-from rehab_session.core.msgdefs import build_definition, definition_from_sources, has_definition
+from rehab_session.core.msgdefs import MsgDefError, build_definition, definition_from_sources
 from rehab_session.core.provenance import git_info
 from rehab_session.param_snapshot import ParamSnapshot
 from rehab_session.type_sources import PendingTypes
@@ -59,6 +59,10 @@ PARAMETERS = [
     ParamSpec('queue_depth', 5000, 'subscription keep-last depth [messages]: must exceed the topic rate '
               'times the longest starvation of this process (5000 = 5 s at 1 kHz)', 1, 100000, read_only=True),
 ]
+
+
+def _no_definition(type_name: str) -> str:
+    raise MsgDefError(f'{type_name}: its publisher gave no .msg texts before the recording stopped')
 
 
 class SessionRecorder(Node):
@@ -125,8 +129,8 @@ class SessionRecorder(Node):
 
     def stop(self) -> Tuple[bool, str]:
         """Take what is still queued, close the bag; returns (success, message)."""
-        for topic, sub, pubs, sources in self._pending.cancel_all('no answer before stop'):
-            self._add(topic, pubs, sub, sources)  # what is queued is recorded, with an empty schema
+        for topic, sub, pubs, _ in self._pending.cancel_all('no answer before stop'):
+            self._add(topic, pubs, sub, _no_definition)  # what is queued is recorded, with an empty schema
         if self.core.recording:
             self._poll()
         if self._snapshot is not None:
@@ -152,7 +156,7 @@ class SessionRecorder(Node):
                 if pubs:
                     self._subscribe(topic, types[0], pubs)
         for topic, sub, pubs, sources in self._pending.answered(self._wall.now().nanoseconds):
-            self._add(topic, pubs, sub, sources)
+            self._add(topic, pubs, sub, lambda t, src=sources: definition_from_sources(t, src))
 
     def _subscribe(self, topic: str, type_name: str, pubs: List[Any]) -> None:
         """Subscribe now; without a local .msg ask the publisher first (the queue keeps what arrives meanwhile)."""
@@ -162,20 +166,20 @@ class SessionRecorder(Node):
             self._skipped.add(topic)
             self.get_logger().warning(f'not recording {topic}: {exc}')
             return
-        reliable, latched = rc.choose_qos([(f[0], f[1]) for f in ru.publisher_flags(pubs)])
         sub = self.io.create_subscription(msg_cls, topic, lambda m: None, raw=True,
-                                          qos_profile=ru.recording_qos(reliable, latched, self.params['queue_depth']))
-        if has_definition(type_name):
-            self._add(topic, pubs, sub, None)
-        else:
+                                          qos_profile=ru.subscription_qos(pubs, self.params['queue_depth']))
+        try:
+            local = build_definition(type_name)
+        except MsgDefError:
             self._pending.ask(topic, type_name, pubs, sub, self._wall.now().nanoseconds + int(
                 self.params['type_source_timeout_s'] * 1e9))
+        else:
+            self._add(topic, pubs, sub, lambda _t: local)
 
-    def _add(self, topic: str, pubs: List[Any], sub: Any, sources: Optional[Dict[str, str]]) -> None:
-        """Register the subscribed topic with the bag (schema from the local .msg, or from ``sources``)."""
+    def _add(self, topic: str, pubs: List[Any], sub: Any, definition_of: Any) -> None:
+        """Register the subscribed topic with the bag (``definition_of``: type name -> ros2msg schema text)."""
         spec, _ = rc.make_topic_spec(topic, pubs[0].topic_type, ru.publisher_flags(pubs), self.get_logger().warning,
-                                     build_definition if sources is None else
-                                     lambda t: definition_from_sources(t, sources))
+                                     definition_of)
         self._subs[topic] = (self.core.add_topic(spec), sub)
         if topic == rc.CLOCK_TOPIC and self.core.sim_time:
             self._clock_reader = self._subs[topic]

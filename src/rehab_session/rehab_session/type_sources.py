@@ -15,18 +15,18 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 from rclpy.node import Node
 from type_description_interfaces.srv import GetTypeDescription
 
+UNKNOWN_NODE = '_NODE_NAME_UNKNOWN_'  # what the graph reports before a publisher's node info has arrived
+
 
 class TypeSourceQuery:
-    """One ``get_type_description`` call to the node behind a ``TopicEndpointInfo``."""
+    """One ``get_type_description`` call to the node that publishes ``topic``."""
 
-    def __init__(self, node: Node, type_name: str, publisher: Any, deadline_ns: int) -> None:
-        """Args: node: spinning node that owns the client; publisher: rclpy TopicEndpointInfo; deadline: steady ns."""
-        service = publisher.node_namespace.rstrip('/') + '/' + publisher.node_name + '/get_type_description'
-        self.node, self.deadline_ns = node, deadline_ns
-        self.client = node.create_client(GetTypeDescription, service)
-        self.request = GetTypeDescription.Request(type_name=type_name, include_type_sources=True,
-                                                  type_hash=str(getattr(publisher, 'topic_type_hash', '') or ''))
-        self.future: Optional[Any] = None
+    def __init__(self, node: Node, topic: str, type_name: str, deadline_ns: int) -> None:
+        """Args: node: spinning node that owns the client; deadline: steady ns."""
+        self.node, self.topic, self.type_name, self.deadline_ns = node, topic, type_name, deadline_ns
+        self.client: Optional[Any] = None  # made once a publisher's node is known (its name arrives after it)
+        self.request: Optional[Any] = None
+        self.futures: List[Any] = []
         self.why = ''
         self.sources: Dict[str, str] = {}
         self._done = False
@@ -35,10 +35,13 @@ class TypeSourceQuery:
         """``.msg`` text by type name once answered (``{}``: none; see :attr:`why`), None while pending."""
         if self._done:
             return self.sources
-        if self.future is None and self.client.service_is_ready():
-            self.future = self.client.call_async(self.request)
-        if self.future is not None and self.future.done():
-            res = self.future.result()
+        if self.client is None:
+            self._connect()
+        if self.client is not None and not self.futures and self.client.service_is_ready():
+            self.futures.append(self.client.call_async(self.request))
+        answered = [f for f in self.futures if f.done()]
+        if answered:
+            res = answered[0].result()
             if res is None or not res.successful:
                 return self._end(f'refused: {getattr(res, "failure_reason", "no result")}')
             sources = {s.type_name: s.raw_file_contents for s in res.type_sources if s.encoding == 'msg'}
@@ -47,6 +50,16 @@ class TypeSourceQuery:
             return self._end('no answer in time')
         return None
 
+    def _connect(self) -> None:
+        for pub in self.node.get_publishers_info_by_topic(self.topic):
+            if pub.node_name and pub.node_name != UNKNOWN_NODE:
+                service = pub.node_namespace.rstrip('/') + '/' + pub.node_name + '/get_type_description'
+                self.client = self.node.create_client(GetTypeDescription, service)
+                self.request = GetTypeDescription.Request(
+                    type_name=self.type_name, include_type_sources=True,
+                    type_hash=str(getattr(pub, 'topic_type_hash', '') or ''))
+                return
+
     def cancel(self, why: str) -> Dict[str, str]:
         """Give up (e.g. the recorder stops): ``{}``, with ``why`` noted."""
         return self._end(why)
@@ -54,7 +67,8 @@ class TypeSourceQuery:
     def _end(self, why: str, sources: Optional[Dict[str, str]] = None) -> Dict[str, str]:
         if not self._done:
             self.why, self.sources, self._done = why, sources or {}, True
-            self.node.destroy_client(self.client)
+            if self.client is not None:
+                self.node.destroy_client(self.client)
         return self.sources
 
 
@@ -70,8 +84,8 @@ class PendingTypes:
         return topic in self._asking
 
     def ask(self, topic: str, type_name: str, pubs: List[Any], sub: Any, deadline_ns: int) -> None:
-        """Ask the first of ``pubs`` (TopicEndpointInfo) for ``type_name``'s .msg texts."""
-        self._asking[topic] = (TypeSourceQuery(self.node, type_name, pubs[0], deadline_ns), sub, pubs)
+        """Ask the node that publishes ``topic`` for ``type_name``'s .msg texts (``pubs``: TopicEndpointInfo)."""
+        self._asking[topic] = (TypeSourceQuery(self.node, topic, type_name, deadline_ns), sub, pubs)
 
     def answered(self, now_ns: int) -> List[Tuple[str, Any, List[Any], Dict[str, str]]]:
         """``(topic, subscription, publishers, .msg texts by type)`` of every query that ended ({}: none)."""

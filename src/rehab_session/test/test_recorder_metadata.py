@@ -62,7 +62,7 @@ def test_metadata_params_and_unknown_type(tmp_path, capsys):
         rec = subprocess.Popen([sys.executable, '-m', 'rehab_session.nodes.session_recorder', '--ros-args',
                                 '-p', f'output_dir:={bag}', '-p', 'topic_regex:=^/probe_(osc|silent)$',
                                 '-p', 'use_sim_time:=false', '-p', 'parameter_timeout_s:=2.0',
-                                '-p', 'type_source_timeout_s:=1.0'],
+                                '-p', 'type_source_timeout_s:=2.5'],
                                cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         while min(pub.get_subscription_count(), pub_silent.get_subscription_count()) == 0 and \
                 time.monotonic() < deadline:  # both subscribed at once; the schemas may come later
@@ -72,7 +72,7 @@ def test_metadata_params_and_unknown_type(tmp_path, capsys):
             pub.publish(OscillatorState(joint_name=f'knee{tag}', phase_rad=0.01 * i))
             pub_silent.publish(KneeGroundTruth(human_torque_nm=0.01 * i))
             ex.spin_once(timeout_sec=0.01)
-        end = time.monotonic() + 3.0  # > parameter_timeout_s: the silent node is reported
+        end = time.monotonic() + 4.0  # > parameter_timeout_s and type_source_timeout_s: both silences reported
         while time.monotonic() < end:
             ex.spin_once(timeout_sec=0.05)
         rec.send_signal(signal.SIGINT)
